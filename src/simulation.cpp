@@ -180,7 +180,8 @@ bool Simulation::step() {
   for (;;) {
     if (!propose(h)) return false;  // diverged: stopped, state unchanged
     PairViolation bad;
-    if (!certified_ || !find_step_violation(scenario_, grid_, state_.x, state_scratch_, bad, step_check_scratch_)) break;
+    if (!certified_ || !find_step_violation(scenario_, grid_, state_.x, state_scratch_, bad, step_check_scratch_,
+                                                neighborhood_.distance)) break;
     ++rejected_steps_;
     h *= 0.5;
     if (h < p.dt * kMinStepFraction) {

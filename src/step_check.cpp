@@ -26,7 +26,8 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
 }
 
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
-                         std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch) {
+                         std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
+                         std::span<const double> nearest_distance) {
   const int dim = s.dimension;
   const std::size_t n = s.N();
   const double d_c = s.params.d_c;
@@ -48,6 +49,12 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
 
   // stage: for each moving agent i, the first partner j (in the grid's order) that comes too
   // close; the answer is the one of the lowest i, as a serial search in index order finds it
+  // an agent whose nearest is farther than d_c + len_i + longest (with a relative margin for
+  // the rounding of the lengths) has no partner to search
+  const bool filter = nearest_distance.size() == n;
+  auto isolated = [&](std::size_t i) {
+    return filter && nearest_distance[i] > (d_c + len[i] + longest) * (1.0 + 1e-9);
+  };
   auto first_partner = [&](std::size_t i, PairViolation& hit) {
     bool found = false;
     grid.for_each_within(&x[i * dim], d_c + len[i] + longest, [&](std::size_t j, double d2) {
@@ -74,7 +81,7 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
       n, First{},
       [&](std::size_t begin, std::size_t end, First& part) {
         for (std::size_t i = begin; i < end && !part.found; ++i)
-          if (len[i] != 0.0) part.found = first_partner(i, part.hit);
+          if (len[i] != 0.0 && !isolated(i)) part.found = first_partner(i, part.hit);
       },
       [](First& acc, const First& part) {
         if (!acc.found && part.found) acc = part;

@@ -197,6 +197,15 @@ TEST(FindStepViolation, MatchesAllPairsOnRandomSteps) {
       // the plain overload agrees
       PairViolation hit2;
       EXPECT_EQ(find_step_violation(w.s, grid, w.x, w.x_new, hit2), found);
+      // and so does the search that skips agents whose nearest (brute force) is far enough
+      std::vector<double> nearest(n);
+      for (std::size_t i = 0; i < n; ++i) nearest[i] = nearest_brute_force(dim, w.x, w.s.static_position, i).distance;
+      PairViolation hit3;
+      EXPECT_EQ(find_step_violation(w.s, grid, w.x, w.x_new, hit3, scratch, nearest), found);
+      if (found) {
+        EXPECT_EQ(hit3.i, hit2.i);
+        EXPECT_EQ(hit3.j, hit2.j);
+      }
       if (!found) {
         ++without;
         continue;

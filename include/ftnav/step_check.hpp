@@ -39,7 +39,11 @@ struct StepCheckScratch {
 
 /// The same, with reused storage; the agents are split over the calling thread's OpenMP
 /// threads, and the answer (the violation of the lowest i) is the same for any thread count.
+/// `nearest_distance` (optional, N entries) is each kinetic agent's distance to its nearest
+/// agent at x [m]: an agent i with nearest_distance_i - len_i - max_j len_j > d_c cannot come
+/// within d_c of anyone (triangle inequality) and is not searched. The answer is the same.
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
-                         std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch);
+                         std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
+                         std::span<const double> nearest_distance = {});
 
 }  // namespace ftnav
