@@ -36,9 +36,36 @@ bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const Small
   };
   w = w0;
   if (feasible(w0)) return true;
-  // subsets by increasing size, so the smallest active set wins among equals
+  // subsets by increasing size, so the smallest active set wins among equals; sizes 1 and 2
+  // (nearly every call) in closed form, in the same order as the general loop below
   const int n = static_cast<int>(A.cols());
-  for (int size = 1; size <= std::min(m, n); ++size) {
+  auto accept = [&](const SmallVec& x) {
+    if (!feasible(x)) return false;
+    w = x;
+    return true;
+  };
+  // one active row a (|a| = 1 up to rounding): w = w0 - lambda a, lambda = (a.w0 - b) / a.a
+  for (int k = 0; k < m; ++k) {
+    const double g = An.row(k).squaredNorm();
+    const double lambda = (An.row(k).dot(w0) - bn(k)) / g;
+    if (lambda < -tol * (1.0 + std::abs(lambda))) continue;
+    if (accept(w0 - lambda * An.row(k).transpose())) return true;
+  }
+  // two active rows p < q (masks in increasing order): the 2 x 2 Gram system by Cramer's rule
+  for (int q = 1; n >= 2 && q < m; ++q)
+    for (int p = 0; p < q; ++p) {
+      const double gpp = An.row(p).squaredNorm(), gqq = An.row(q).squaredNorm(), gpq = An.row(p).dot(An.row(q));
+      // the second pivot of the Gram matrix: ~0 for (anti)parallel rows, which a single row covers
+      const double big = std::max(gpp, gqq), second = std::min(gpp, gqq) - gpq * gpq / big;
+      if (second <= 1e-12) continue;
+      const double rp = An.row(p).dot(w0) - bn(p), rq = An.row(q).dot(w0) - bn(q);
+      const double det = gpp * gqq - gpq * gpq;
+      const double lp = (gqq * rp - gpq * rq) / det, lq = (gpp * rq - gpq * rp) / det;
+      const double scale = 1.0 + std::max(std::abs(lp), std::abs(lq));
+      if (lp < -tol * scale || lq < -tol * scale) continue;
+      if (accept(w0 - lp * An.row(p).transpose() - lq * An.row(q).transpose())) return true;
+    }
+  for (int size = 3; size <= std::min(m, n); ++size) {
     for (std::uint32_t mask = 1; mask < (1u << m); ++mask) {
       if (__builtin_popcount(mask) != size) continue;
       int rows[kMaxRows], r = 0;  // size <= n <= kMaxDim
