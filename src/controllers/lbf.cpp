@@ -103,12 +103,12 @@ class Lbf final : public Controller {
     Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p_.d_c, p_.eps),
               Vec<D>::Zero(), 0.0};
     const double gn = r.b.g.norm();
+    const bool goal = o_.goal_nominal && r.b.e2 > 0.0;
     if (gn > 0.0) {
-      r.v_nom = -p_.k1 * std::pow(gn, p_.alpha - 1.0) * r.b.g;
+      if (!goal) r.v_nom = -p_.k1 * std::pow(gn, p_.alpha - 1.0) * r.b.g;
       r.rate = p_.k1 * std::pow(gn, p_.alpha + 1.0);
     }
-    if (o_.goal_nominal && r.b.e2 > 0.0)
-      r.v_nom = -p_.k1 * std::pow(r.b.e2, 0.5 * (p_.alpha - 1.0)) * r.b.e;
+    if (goal) r.v_nom = -p_.k1 * std::pow(r.b.e2, 0.5 * (p_.alpha - 1.0)) * r.b.e;
     if (memory_[i].detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
       // the speed the attractive part alone would command, around the neighbour
       const double speed = p_.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p_.alpha);
@@ -127,6 +127,9 @@ class Lbf final : public Controller {
                  Vec<D>* a, double* rhs) const {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
+    // every other agent is at least as far as the nearest: none within the radius (the margin
+    // covers the rounding of the two distances)
+    if (in.neighborhood.distance[i] > o_.clearance_radius * (1.0 + 1e-9)) return 0;
     const Vec<D> x_i = row<D>(in.state.x.data(), i);
     struct Near { double d2; std::size_t k; };
     Near best[kCrowd];
