@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
@@ -386,6 +387,125 @@ TEST(Orca, Rvo2CircleAllArrive) {
   }
 }
 
+// --- the controller against RVO2's computeNewVelocity, restated --------------------------------
+//
+// RVO2 (Agent.cc) in its own terms, independently of orca_lp.cpp: the 10 nearest agents within
+// neighbor_dist by brute force; per neighbour a directed line (point, direction) with the
+// allowed side on its left: the cut-off circle when w = v_rel - p / tau points back past the
+// circle (w . p < 0 and (w . p)^2 > R^2 |w|^2), else the left or right leg by the sign of
+// det(p, w), rotated from p by the angle whose sine is R / |p|; in an overlap the circle of
+// time dt; point = v_i + u / 2. The program by the brute-force enumeration above (its optimum,
+// or the least largest violation by bisection when there is none).
+struct Rvo2Line {
+  Vec<2> point, direction;
+};
+
+double det2(const Vec<2>& a, const Vec<2>& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+Rvo2Line rvo2_line(const Vec<2>& p, const Vec<2>& v_rel, const Vec<2>& v_i, double R, double tau, double dt) {
+  const double dist2 = p.squaredNorm(), R2 = R * R;
+  Vec<2> direction, u;
+  if (dist2 > R2) {
+    const Vec<2> w = v_rel - p / tau;
+    const double w2 = w.squaredNorm(), wp = w.dot(p);
+    if (wp < 0.0 && wp * wp > R2 * w2) {
+      const Vec<2> unit_w = w / std::sqrt(w2);
+      direction = Vec<2>(unit_w.y(), -unit_w.x());
+      u = (R / tau - std::sqrt(w2)) * unit_w;
+    } else {
+      const double leg = std::sqrt(dist2 - R2);
+      if (det2(p, w) > 0.0)
+        direction = Vec<2>(p.x() * leg - p.y() * R, p.x() * R + p.y() * leg) / dist2;
+      else
+        direction = -Vec<2>(p.x() * leg + p.y() * R, -p.x() * R + p.y() * leg) / dist2;
+      u = v_rel.dot(direction) * direction - v_rel;
+    }
+  } else {
+    const Vec<2> w = v_rel - p / dt;
+    const Vec<2> unit_w = w.normalized();
+    direction = Vec<2>(unit_w.y(), -unit_w.x());
+    u = (R / dt - w.norm()) * unit_w;
+  }
+  return {v_i + 0.5 * u, direction};
+}
+
+// Measured on a 64-agent circle with RVO2's Circle parameters (the spacing of rvo2-circle, 5 m):
+// velocities equal RVO2's, programs infeasible in the jam, and pairs then closer than 2r. The
+// collisions are ORCA's (docs/controllers.md, orca), not a departure from RVO2.
+TEST(Orca, VelocitiesAreRvo2sOnADenseCircle) {
+  nlohmann::json doc = builtin("rvo2-circle");
+  doc["generator"] = {{"type", "circle"}, {"count", 64}, {"radius", 51.2}};
+  doc["R"] = 60.0;
+  doc["t_end"] = 250.0;
+  const Scenario s = scenario_from_json(doc, "test");
+  Simulation sim(s, make_controller("orca", s, "test"));
+  const std::size_t n = s.N();
+  const double rho = 0.5 * s.params.d_c, tau = 10.0, dt = s.params.dt, v_max = 2.0;
+  int compared = 0, infeasible = 0;
+  while (!sim.stopped()) {
+    const State& st = sim.state();
+    if (st.steps % 4 == 0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (st.arrived[i]) continue;
+        const Vec<2> x_i(st.x[2 * i], st.x[2 * i + 1]), v_i(st.v[2 * i], st.v[2 * i + 1]);
+        std::vector<std::pair<double, std::size_t>> near;
+        for (std::size_t j = 0; j < n; ++j) {
+          const double d2 = (Vec<2>(st.x[2 * j], st.x[2 * j + 1]) - x_i).squaredNorm();
+          if (j != i && d2 <= 15.0 * 15.0) near.push_back({d2, j});
+        }
+        std::sort(near.begin(), near.end());
+        if (near.size() > 10) near.resize(10);
+        bool arrived_neighbour = false;
+        std::vector<HalfSpace<2>> h;
+        for (const auto& [d2, j] : near) {
+          arrived_neighbour = arrived_neighbour || st.arrived[j];
+          const Vec<2> p = Vec<2>(st.x[2 * j], st.x[2 * j + 1]) - x_i;
+          const Rvo2Line line = rvo2_line(p, Vec<2>(v_i - Vec<2>(st.v[2 * j], st.v[2 * j + 1])), v_i, 2.0 * rho, tau, dt);
+          // allowed: left of the direction, i.e. n . v >= n . point with n the direction turned +90 degrees
+          const Vec<2> normal(-line.direction.y(), line.direction.x());
+          h.push_back({normal, normal.dot(line.point)});
+        }
+        if (arrived_neighbour) continue;  // RVO2 has no arrived agents: ftnav's are obstacles
+        const Vec<2> to_goal = Vec<2>(s.goal[2 * i], s.goal[2 * i + 1]) - x_i;
+        const Vec<2> v_pref = (std::min(v_max, to_goal.norm() / dt) / to_goal.norm()) * to_goal;
+        const Vec<2> v(sim.velocity()[2 * i], sim.velocity()[2 * i + 1]);
+        const auto best = brute_force_nearest<2>(h, v_max, v_pref, 1e-9);
+        ASSERT_LE(v.norm(), v_max + 1e-9) << "t " << st.t << " agent " << i;
+        if (best) {
+          ASSERT_NEAR((v - *best).norm(), 0.0, 1e-6) << "t " << st.t << " agent " << i;
+        } else {
+          ++infeasible;
+          ASSERT_NEAR(largest_soft_violation<2>(h, 0, v), brute_force_least_violation<2>(h, 0, v_max), 1e-6)
+              << "t " << st.t << " agent " << i;
+        }
+        ++compared;
+      }
+    }
+    sim.step();
+  }
+  const Summary out = sim.summary();
+  std::cout << "  compared " << compared << " velocities, " << infeasible << " infeasible; arrived " << out.arrived
+            << ", collisions " << out.safety.collisions << ", min distance " << out.safety.min_distance << "\n";
+  EXPECT_GT(compared, 3000);
+  EXPECT_GT(infeasible, 100);  // the jam is reached: the fallback is compared too
+  EXPECT_TRUE(out.all_arrived);
+}
+
+// pref_speed: an agent alone (a static agent far off its way) moves at the preferred speed.
+TEST(Orca, PreferredSpeedIsPrefSpeed) {
+  for (double pref : {0.5, 1.0, 2.0}) {
+    const nlohmann::json doc = {{"name", "alone"}, {"dimension", 2}, {"R", 30.0}, {"r", 0.5}, {"d_c", 1.2},
+                                {"dt", 0.25}, {"t_end", 100.0}, {"goal_tolerance", 1e-3}, {"fence", false},
+                                {"controller", "orca"}, {"options", {{"max_speed", 2.0}, {"pref_speed", pref}}},
+                                {"agents", {{{"start", {-10.0, 0.0}}, {"goal", {10.0, 0.0}}}}},
+                                {"static_agents", {{{"position", {0.0, -28.0}}, {"radius", 0.5}}}}};
+    const Summary s = run(doc);
+    EXPECT_TRUE(s.all_arrived) << pref;
+    EXPECT_NEAR(s.makespan, 20.0 / pref, 0.25 + 1e-9) << pref;
+    EXPECT_NEAR(s.safety.max_speed, pref, 1e-9) << pref;
+  }
+}
+
 TEST(Orca, RejectsBadOptions) {
   nlohmann::json doc = builtin("circle-8");
   doc["options"] = {{"max_neighbors", 2.5}};
@@ -393,7 +513,9 @@ TEST(Orca, RejectsBadOptions) {
   EXPECT_THROW(make_controller("orca", s, "test"), InputError);
   doc["options"] = {{"time_horizon", 0.0}};
   EXPECT_THROW(make_controller("orca", scenario_from_json(doc, "test"), "test"), InputError);
-  doc["options"] = {{"radius", 1.0}, {"max_speed", 3.0}};
+  doc["options"] = {{"max_speed", 1.0}, {"pref_speed", 1.5}};  // faster than the limit
+  EXPECT_THROW(make_controller("orca", scenario_from_json(doc, "test"), "test"), InputError);
+  doc["options"] = {{"radius", 1.0}, {"max_speed", 3.0}, {"pref_speed", 1.0}};
   EXPECT_NO_THROW(make_controller("orca", scenario_from_json(doc, "test"), "test"));
 }
 

@@ -17,8 +17,8 @@
 //                                 time_horizon_obst
 //      Obstacles come first and stay hard when the program is infeasible (as RVO2's obstacle
 //      lines do); in an overlap the half-space asks to separate within one step dt;
-//   3. preferred velocity: towards tau_i at speed min(max_speed, ||tau_i - x_i|| / dt), so it
-//      never overshoots the goal within one step;
+//   3. preferred velocity: towards tau_i at speed min(pref_speed, ||tau_i - x_i|| / dt), so it
+//      never overshoots the goal within one step (pref_speed: max_speed unless given);
 //   4. the program: the velocity nearest the preferred one in every half-space with speed
 //      <= max_speed; if there is none, the one of least largest violation (orca_lp.hpp).
 //
@@ -52,6 +52,8 @@ struct OrcaOptions {
                                     ///< safe for this long; the larger, the earlier agents react
   double time_horizon_obst = 10.0;  ///< tau against static agents [s], > 0
   double max_speed = 2.0;           ///< speed limit [m/s], >= 0
+  double pref_speed = 2.0;          ///< preferred speed [m/s], in [0, max_speed]; max_speed
+                                    ///< unless given (RVO2's Circle example uses 1)
   double radius = 0.0;              ///< radius ORCA plans with [m], > 0; d_c / 2 unless given
 };
 
@@ -150,7 +152,7 @@ class Orca final : public Controller {
       const Vec<D> to_goal = Vec<D>(row<D>(s.goal.data(), i)) - x_i;
       const double dist = to_goal.norm();
       const Vec<D> v_pref =
-          dist > 0.0 ? Vec<D>((std::min(o_.max_speed, dist / p_.dt) / dist) * to_goal) : Vec<D>::Zero();
+          dist > 0.0 ? Vec<D>((std::min(o_.pref_speed, dist / p_.dt) / dist) * to_goal) : Vec<D>::Zero();
 
       // stage: the linear program
       Vec<D> v_new;
@@ -196,6 +198,7 @@ std::unique_ptr<Controller> make_orca(const Scenario& s, const OptionReader& opt
   o.time_horizon = options.number("time_horizon", o.time_horizon, 1e-6, 1e6);
   o.time_horizon_obst = options.number("time_horizon_obst", o.time_horizon_obst, 1e-6, 1e6);
   o.max_speed = options.number("max_speed", o.max_speed, 0.0, 1e6);
+  o.pref_speed = options.number("pref_speed", o.max_speed, 0.0, o.max_speed);
   o.radius = options.number("radius", 0.5 * s.params.d_c, 1e-6, 1e6);
   return std::make_unique<Orca>(s, o);
 }

@@ -27,7 +27,7 @@ const std::vector<Entry>& entries() {
       {"lbf", "well-posed: the paper's barrier and rate as constraints, exact neighbour velocities",
        {"neighbor_velocity", "kappa", "v_max", "deadlock_window", "deadlock_progress", "nominal", "clearance_radius"}, make_lbf},
       {"orca", "Optimal Reciprocal Collision Avoidance (van den Berg et al. 2011), as RVO2",
-       {"neighbor_dist", "max_neighbors", "time_horizon", "time_horizon_obst", "max_speed", "radius"},
+       {"neighbor_dist", "max_neighbors", "time_horizon", "time_horizon_obst", "max_speed", "pref_speed", "radius"},
        make_orca},
       {"cbf-qp", "safety barrier certificates (Wang, Ames, Egerstedt 2017): per-agent QP, -2 dx^T u <= gamma h^3",
        {"k_nom", "max_speed", "gamma", "exponent", "sensing_radius", "discrete_guard",
