@@ -82,8 +82,14 @@ void Simulation::evaluate() {
   const ScopedThreads threads(threads_);
   const std::size_t n = scenario_.N(), dim = static_cast<std::size_t>(scenario_.dimension);
 
-  // stage: neighbours (kinetic agents first, then static, in one grid)
-  grid_.build(scenario_.dimension, state_.x, scenario_.static_position);
+  // stage: neighbours (kinetic agents first, then static, in one grid; the static agents'
+  // layer is sorted once, at the first evaluation)
+  if (!grid_built_) {
+    grid_.build(scenario_.dimension, state_.x, scenario_.static_position);
+    grid_built_ = true;
+  } else {
+    grid_.update(state_.x);
+  }
   find_nearest(grid_, neighborhood_);
 
   // stage: metrics of the state x_k
@@ -344,7 +350,12 @@ void Simulation::rk45_end_point(double h) {
     stage_state_.x = x;
     stage_state_.v = state_.v;
     stage_state_.arrived = state_.arrived;
-    stage_grid_.build(scenario_.dimension, x, scenario_.static_position);
+    if (!stage_grid_built_) {
+      stage_grid_.build(scenario_.dimension, x, scenario_.static_position);
+      stage_grid_built_ = true;
+    } else {
+      stage_grid_.update(x);
+    }
     stage_neighborhood_.nearest.resize(n);
     stage_neighborhood_.distance.resize(n);
     find_nearest(stage_grid_, stage_neighborhood_);

@@ -1,6 +1,9 @@
 // UniformGrid against the obvious all-pairs search (STYLE.md 7).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "ftnav/generators.hpp"
 #include "ftnav/neighbors.hpp"
 
@@ -68,6 +71,56 @@ TEST_P(GridVsBruteForce, HintedNearestAgreesBitForBit) {
         const Nearest g = grid.nearest(i, hint);
         ASSERT_EQ(g.index, r.index) << "seed " << seed << " point " << i << " hint " << hint;
         ASSERT_EQ(g.distance, r.distance);
+      }
+    }
+  }
+}
+
+// update() re-sorts the first set only: after it, every query answers as a fresh build with
+// the same second set would, and as the brute force does. The second set is a ring (a fence)
+// around the first or points mixed in with it; the first set changes size between updates.
+TEST_P(GridVsBruteForce, UpdatedGridAgreesWithBruteForce) {
+  const auto [dim, lattice] = GetParam();
+  for (const bool fence : {true, false}) {
+    std::vector<double> b;
+    if (fence) {
+      for (int k = 0; k < 60; ++k) {
+        const double t = 2.0 * M_PI * k / 60.0;
+        b.push_back(60.0 * std::cos(t));
+        b.push_back(60.0 * std::sin(t));
+        if (dim == 3) b.push_back(k % 2 ? 5.0 : -5.0);
+      }
+    } else {
+      b = points(dim, 40, 99, lattice, 30.0);
+    }
+    const std::size_t nb = b.size() / dim;
+    UniformGrid grid;
+    grid.build(dim, points(dim, 10, 1, lattice, 30.0), b);
+    for (std::uint64_t seed = 2; seed <= 7; ++seed) {
+      const std::size_t na = 1 + 41 * (seed % 4);
+      const auto a = points(dim, na, seed, lattice, 30.0);
+      grid.update(a);
+      ASSERT_EQ(grid.size(), na + nb);
+      Random pick(seed);
+      for (std::size_t i = 0; i < na + nb; ++i) {
+        const Nearest r = nearest_brute_force(dim, a, b, i);
+        const std::size_t hint = static_cast<std::size_t>(pick.bits() % (na + nb));
+        for (const Nearest g : {grid.nearest(i), grid.nearest(i, hint), grid.nearest(i, r.index)}) {
+          ASSERT_EQ(g.index, r.index) << "fence " << fence << " seed " << seed << " point " << i;
+          ASSERT_EQ(g.distance, r.distance);
+        }
+      }
+      for (std::size_t i = 0; i < na; ++i) {
+        std::vector<std::size_t> found, expected;
+        grid.for_each_within(&a[i * dim], 12.0, [&](std::size_t j, double) { found.push_back(j); });
+        std::sort(found.begin(), found.end());
+        for (std::size_t j = 0; j < na + nb; ++j) {
+          const double* q = j < na ? &a[j * dim] : &b[(j - na) * dim];
+          double d2 = 0;
+          for (int k = 0; k < dim; ++k) d2 += (a[i * dim + k] - q[k]) * (a[i * dim + k] - q[k]);
+          if (d2 <= 144.0) expected.push_back(j);
+        }
+        ASSERT_EQ(found, expected) << "fence " << fence << " seed " << seed << " point " << i;
       }
     }
   }

@@ -2,12 +2,14 @@
 //
 // The grid indexes two point sets as one: a (na x dim) set numbered [0, na) and a
 // (nb x dim) set numbered [na, na + nb): kinetic agents first, then static agents, as
-// everywhere in ftnav. It copies the coordinates in cell order (the caller's arrays are not
+// everywhere in ftnav. Each set has its own layer of cells, so that update() re-sorts the
+// moving set alone, once per step, and the static one (a 3D fence has 12177 agents for
+// R = 98) once per run. It copies the coordinates in cell order (the caller's arrays are not
 // kept), so a built grid stays valid when the caller's arrays change. Queries are const and
-// may run concurrently; build() may not run concurrently with anything. build() is a counting
-// sort, O(n + cells) with about one cell per point, its per-point loops split over the calling
-// thread's OpenMP threads; the layout is the same for any thread count. It allocates only
-// when the point count grows.
+// may run concurrently; build() and update() may not run concurrently with anything. A layer
+// is a counting sort, O(n + cells) with about one cell per point, its per-point loops split
+// over the calling thread's OpenMP threads; the layout is the same for any thread count. It
+// allocates only when the point count grows.
 //
 // Ties are broken by the lowest index (MATH.md item 5), so results never depend on the grid
 // layout or the order of a search: the brute-force reference gives the same answer bit for bit.
@@ -30,10 +32,16 @@ struct Nearest {
 
 class UniformGrid {
  public:
-  /// Indexes a (then b). dim is 2 or 3. The cell edge is chosen for about one point per cell.
+  /// Indexes a (then b). dim is 2 or 3. Each set gets its own layer of cells, with an edge
+  /// chosen for about one point per cell of that set.
   void build(int dim, std::span<const double> a, std::span<const double> b);
 
-  std::size_t size() const { return index_.size(); }
+  /// Re-indexes a only, keeping the layer of b from the last build(): the step's kinetic
+  /// agents move, the static ones never do, so their layer is sorted once per run. The same
+  /// answers as build(dim, a, b) with the old b.
+  void update(std::span<const double> a);
+
+  std::size_t size() const { return na_ + fixed_.index.size(); }
 
   /// Bytes of the arrays the grid holds (their capacities).
   std::size_t memory_bytes() const;
@@ -53,44 +61,63 @@ class UniformGrid {
   void for_each_within(const double* p, double radius, F&& f) const;
 
  private:
-  /// cell index along `axis` of coordinate c, clamped to the grid (NaN: 0)
-  std::int64_t cell_of(double c, int axis) const {
-    const double f = std::floor((c - lo_[axis]) / h_);
-    if (!(f >= 0.0)) return 0;  // also NaN
-    return std::min<std::int64_t>(static_cast<std::int64_t>(std::min(f, 9e18)), cells_[axis] - 1);
-  }
-  std::size_t flat_cell(const std::int64_t* c) const {
-    return static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0] + c[0]);
-  }
-  /// Offers every point of `cell` except `self` to the running nearest (best_d2, best_i):
-  /// closer by (squared distance, index), so ties go to the lowest index.
-  void scan_cell(std::size_t cell, const double* p, std::size_t self, double& best_d2,
-                 std::size_t& best_i) const;
-  /// squared distance from p to the point in `slot`, summed in axis order (as the
-  /// brute-force reference sums it, so that ties compare equal in both)
-  double dist2(const double* p, std::size_t slot) const {
-    const double* q = &coord_[slot * static_cast<std::size_t>(dim_)];
-    double s = 0.0;
-    for (int k = 0; k < dim_; ++k) {
-      const double d = p[k] - q[k];
-      s += d * d;
-    }
-    return s;
-  }
+  /// One point set in cells: a counting sort of its points by cell, the coordinates copied in
+  /// cell order. Indices are the set's own, [0, n).
+  struct Layer {
+    int dim = 2;
+    double h = 1.0;                          ///< cell edge [m]
+    double lo[3] = {0, 0, 0};                ///< lower corner [m]
+    std::int64_t cells[3] = {1, 1, 1};       ///< cells per axis
+    std::vector<std::uint32_t> cell_start;   ///< (cells + 1) first slot of each cell
+    std::vector<std::uint32_t> index;        ///< (n) point index in each slot, by cell
+    std::vector<double> coord;               ///< (n x dim) coordinates in slot order
+    std::vector<std::uint32_t> slot_of;      ///< (n) slot of each point (during build: its cell)
+    struct Box {
+      double lo[3], hi[3];  ///< [m]
+    };
+    std::vector<Box> box_partials;           ///< scratch: bounding box of each block of points
 
-  int dim_ = 2;
-  double h_ = 1.0;                         ///< cell edge [m]
-  double lo_[3] = {0, 0, 0};               ///< lower corner of the grid [m]
-  std::int64_t cells_[3] = {1, 1, 1};      ///< cells per axis
-  std::vector<std::uint32_t> cell_start_;  ///< (cells + 1) first slot of each cell
-  std::vector<std::uint32_t> index_;       ///< (n) point index in each slot, by cell
-  std::vector<double> coord_;              ///< (n x dim) coordinates in slot order
-  std::vector<std::uint32_t> slot_of_;     ///< (n) slot of each point index (during build():
-                                           ///< its cell)
-  struct Box {
-    double lo[3], hi[3];  ///< [m]
+    void build(int dim, std::span<const double> points);
+    std::size_t memory_bytes() const;
+    /// cell index along `axis` of coordinate c, clamped to the grid (NaN: 0)
+    std::int64_t cell_of(double c, int axis) const {
+      const double f = std::floor((c - lo[axis]) / h);
+      if (!(f >= 0.0)) return 0;  // also NaN
+      return std::min<std::int64_t>(static_cast<std::int64_t>(std::min(f, 9e18)), cells[axis] - 1);
+    }
+    std::size_t flat_cell(const std::int64_t* c) const {
+      return static_cast<std::size_t>((c[2] * cells[1] + c[1]) * cells[0] + c[0]);
+    }
+    const double* point(std::size_t i) const { return &coord[static_cast<std::size_t>(slot_of[i]) * dim]; }
+    /// squared distance from p to the point in `slot`, summed in axis order (as the
+    /// brute-force reference sums it, so that ties compare equal in both)
+    double dist2(const double* p, std::size_t slot) const {
+      const double* q = &coord[slot * static_cast<std::size_t>(dim)];
+      double s = 0.0;
+      for (int k = 0; k < dim; ++k) {
+        const double d = p[k] - q[k];
+        s += d * d;
+      }
+      return s;
+    }
+    /// Offers every point of `cell` except local index `self` to the running nearest
+    /// (best_d2, best_i), best_i a global index (local + offset): closer by (squared distance,
+    /// index), so ties go to the lowest index.
+    void scan_cell(std::size_t cell, const double* p, std::size_t self, std::size_t offset, double& best_d2,
+                   std::size_t& best_i) const;
+    /// Rings of cells around p until no unvisited point can beat the running nearest.
+    void ring_search(const double* p, std::size_t self, std::size_t offset, double& best_d2, std::size_t& best_i) const;
+    /// Every cell that meets the box p +- r.
+    void box_search(const double* p, double r, std::size_t self, std::size_t offset, double& best_d2,
+                    std::size_t& best_i) const;
+    template <class F>
+    void for_each_within(const double* p, double radius, std::size_t offset, F& f) const;
   };
-  std::vector<Box> box_partials_;          ///< scratch: bounding box of each block of points
+
+  Layer kinetic_;         ///< the set a, indices [0, na)
+  Layer fixed_;           ///< the set b, indices [na, na + nb)
+  std::size_t na_ = 0;
+  int dim_ = 2;
 };
 
 /// The obvious O(n^2) reference for the same question as UniformGrid::nearest.
@@ -100,24 +127,30 @@ Nearest nearest_brute_force(int dim, std::span<const double> a, std::span<const 
 // --- template implementation ---------------------------------------------------------------
 
 template <class F>
-void UniformGrid::for_each_within(const double* p, double radius, F&& f) const {
-  if (index_.empty()) return;
-  std::int64_t lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (int k = 0; k < dim_; ++k) {
-    lo[k] = cell_of(p[k] - radius, k);
-    hi[k] = cell_of(p[k] + radius, k);
+void UniformGrid::Layer::for_each_within(const double* p, double radius, std::size_t offset, F& f) const {
+  if (index.empty()) return;
+  std::int64_t lo_c[3] = {0, 0, 0}, hi_c[3] = {0, 0, 0};
+  for (int k = 0; k < dim; ++k) {
+    lo_c[k] = cell_of(p[k] - radius, k);
+    hi_c[k] = cell_of(p[k] + radius, k);
   }
   const double r2 = radius * radius;
   std::int64_t c[3] = {0, 0, 0};
-  for (c[2] = lo[2]; c[2] <= hi[2]; ++c[2])
-    for (c[1] = lo[1]; c[1] <= hi[1]; ++c[1])
-      for (c[0] = lo[0]; c[0] <= hi[0]; ++c[0]) {
+  for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
+    for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1])
+      for (c[0] = lo_c[0]; c[0] <= hi_c[0]; ++c[0]) {
         const std::size_t cell = flat_cell(c);
-        for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+        for (std::uint32_t s = cell_start[cell]; s < cell_start[cell + 1]; ++s) {
           const double d2 = dist2(p, s);
-          if (d2 <= r2) f(static_cast<std::size_t>(index_[s]), d2);
+          if (d2 <= r2) f(static_cast<std::size_t>(index[s]) + offset, d2);
         }
       }
+}
+
+template <class F>
+void UniformGrid::for_each_within(const double* p, double radius, F&& f) const {
+  kinetic_.for_each_within(p, radius, 0, f);
+  fixed_.for_each_within(p, radius, na_, f);
 }
 
 }  // namespace ftnav

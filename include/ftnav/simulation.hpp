@@ -117,6 +117,7 @@ class Simulation {
   std::unique_ptr<Controller> controller_;
   State state_;
   UniformGrid grid_;
+  bool grid_built_ = false;  ///< the static agents' layer is sorted (once per run)
   Neighborhood neighborhood_;
   ControlStats control_stats_;
   std::vector<double> v_next_;      ///< (N x dim) v_k [m/s]
@@ -130,6 +131,7 @@ class Simulation {
   std::vector<double> rk_scratch_;      ///< (N x dim) the Runge-Kutta step's end point
   State stage_state_;                   ///< trial state of a Runge-Kutta stage
   UniformGrid stage_grid_;
+  bool stage_grid_built_ = false;
   Neighborhood stage_neighborhood_;
   std::vector<Tally> tally_scratch_;    ///< per block of agents, reused by every reduction
   StepCheckScratch step_check_scratch_;
