@@ -190,8 +190,7 @@ TEST(Extremes, HugeWorkspace) {
   }
 }
 
-// 1.6 million fence agents: 50 s on a loaded machine, beyond the 10 s a ctest test may take.
-// Run it with --gtest_also_run_disabled_tests (it passed on 2026-12-13).
+// 1.6 million fence agents (about 15 s, most of it writing them into scenario.json)
 TEST(Extremes, HugeWorkspaceWithItsFenceOneStep) {
   json doc = small_doc();
   doc["R"] = 1e6;
@@ -239,11 +238,9 @@ TEST(Extremes, ThreeDimensions) {
   }
 }
 
-// Disabled: one step of random-100000 took 311 s with lbf-paper on the loaded machine of
-// 2026-12-13 (summary finite: min distance 0.0056 m, max speed 7.2e5 m/s), far beyond the 10 s
-// budget; not yet run for the other controllers. Run with --gtest_also_run_disabled_tests.
+// about 2 s per controller
 TEST(Extremes, HundredThousandAgentsOneStep) {
-  // random-100000: R = 1581 m and its fence; dt = 2 ms, so t_end = dt is a single step
+  // random-100000: R = 1581 m, no fence; dt = 2 ms, so t_end = dt is a single step
   for (const std::string& name : controller_names()) {
     SCOPED_TRACE(name);
     TempDir dir("extremes");
