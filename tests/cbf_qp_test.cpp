@@ -439,6 +439,28 @@ TEST(CbfQp, Circle8WithoutCollision) {
             << s.control.deadlocks_detected << " detected, " << s.control.deadlocks_resolved << " resolved\n";
 }
 
+// Jammed rings: circle-16 and circle-32 stop in a ring of touching agents (every nominal
+// balanced by the rows). The detours, at angles drawn anew at each detection, open them: all
+// arrive, never closer than d_c. Before (one fixed 75-degree turn, each detour window judged
+// as no progress) neither opened: 0/16 and 0/32 arrived in 60 s.
+TEST(CbfQp, JammedRingsOpenWithoutCollision) {
+  for (const char* name : {"circle-16", "circle-32"}) {
+    const Summary s = run(name, "cbf-qp");
+    EXPECT_EQ(s.safety.safety_violations, 0) << name;
+    EXPECT_GE(s.safety.min_distance, 2.0) << name;
+    EXPECT_EQ(s.infeasible_events, 0) << name;
+    EXPECT_TRUE(s.all_arrived) << name << ": " << s.arrived << "/" << s.agents;
+    EXPECT_GT(s.control.deadlocks_detected, 0) << name;  // the ring did jam
+    std::cout << "[ cbf-qp " << name << " ] arrived " << s.arrived << "/" << s.agents << ", makespan "
+              << s.makespan << " s, min_distance " << s.safety.min_distance << ", deadlocks "
+              << s.control.deadlocks_detected << " detected, " << s.control.deadlocks_resolved << " resolved\n";
+  }
+  // without detours the ring stays jammed: the test above is about the detours
+  const Summary plain = run("circle-16", "cbf-qp", {{"options", {{"deadlock_window", 0.0}}}, {"t_end", 20.0}});
+  EXPECT_EQ(plain.arrived, 0u);
+  EXPECT_EQ(plain.safety.safety_violations, 0);
+}
+
 // Two agents swapping along the x axis: exactly head on, or on parallel lines `offset` apart.
 nlohmann::json head_on(double offset) {
   return {{"name", "head-on"},     {"dimension", 2},    {"R", 30.0}, {"r", 0.99}, {"d_c", 2.0},
@@ -506,6 +528,10 @@ TEST(CbfQp, RejectsBadOptions) {
   EXPECT_THROW(make_controller("cbf-qp", s), InputError);
   s.options = {{"gama", 1.0}};
   EXPECT_THROW(make_controller("cbf-qp", s), InputError);
+  s.options = {{"detour_spread", 181.0}};
+  EXPECT_THROW(make_controller("cbf-qp", s), InputError);
+  s.options = {{"detour_angle", 80.0}, {"detour_spread", 0.0}};
+  EXPECT_NO_THROW(make_controller("cbf-qp", s));
 }
 
 }  // namespace

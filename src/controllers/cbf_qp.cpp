@@ -50,15 +50,23 @@
 // resolution for multi-robot systems", WAFR 2020). Every W seconds each moving agent must
 // have come closer to its goal by at least a quarter of what the nominal law alone would
 // give, min(max_speed W, e0 (1 - exp(-k_nom W))) with e0 its distance then; if not, for the
-// next W seconds its nominal is turned by detour_angle (default 75 degrees) to the left of its
-// goal direction (2D: counter-clockwise; 3D: towards e x z, or e x x when e is near z): one
-// rotational sense for all, a roundabout. Only the nominal changes: the rows stay hard, so
-// safety is the same as without it. Counted in deadlocks_detected / deadlocks_resolved.
-// Why 75: a jammed ring of N agents (neighbours at h = 0) admits only velocities within 180/N
-// degrees of outward, so a turned nominal moves an agent only if it is turned more than
-// 90 - 180/N degrees from inward; measured on circle-8 (ring limit 67.5): 70 and 75 resolve it, 60 and
-// 80-90 do not (80-90 only rotate the ring). A heuristic, not a guarantee: circle-32 stays
-// deadlocked at every angle tried.
+// next W seconds its nominal is turned by an angle phi to the left of its goal direction (2D:
+// counter-clockwise; 3D: towards e x z, or e x x when e is near z). A window that held a
+// detour is not judged (the detour is meant to leave the goal direction), the next one is.
+// Only the nominal changes: the rows stay hard, so safety is the same as without it. Counted
+// in deadlocks_detected / deadlocks_resolved.
+// The angle is a perturbation that breaks the symmetry (Wang, Ames, Egerstedt resolve
+// deadlocks by perturbing the nominal; Grover, Liu, Sycara show that the deadlocked
+// equilibria are unstable to such perturbations): phi is drawn anew at each detection,
+// uniform in [detour_angle - detour_spread, detour_angle + detour_spread] within (0, 180)
+// degrees, default (0, 180): any direction on the left. Deterministic: from the scenario's
+// seed, the agent's index and its count of detours (splitmix64), so the same for any thread
+// count. Why random: a jammed ring of N agents (neighbours at h = 0) admits only velocities
+// within 180/N degrees of outward and is symmetric under rotation by 360/N degrees; one fixed
+// angle moves every agent alike, so the ring only turns or breathes and stays a ring
+// (measured: the fixed 75 degrees of the first version opened circle-8 only; 80-90 only turned
+// it). Different angles break the ring: measured, circle-8/16/32/64 all arrive (docs/controllers.md).
+// detour_spread = 0 gives one fixed angle.
 //
 // Defaults and why:
 //   gamma = 100, exponent = 3: the Robotarium's create_single_integrator_barrier_certificate
@@ -76,6 +84,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <vector>
@@ -98,8 +107,19 @@ struct CbfOptions {
   double sensing_radius = 10.0;  ///< neighbours within this centre distance [m], > d_c
   bool discrete_guard = true;    ///< beta(h) = min(gamma h^p, h/dt) for h >= 0
   double deadlock_window = 1.0;  ///< W [s] of the progress check; 0: no deadlock detours
-  double detour_angle = 75.0;    ///< turn of the nominal while detouring [deg], (0, 180)
+  double detour_angle = 90.0;    ///< centre of the detour's turn of the nominal [deg], (0, 180)
+  double detour_spread = 90.0;   ///< half-width of the turn's uniform spread [deg], [0, 180]
+  std::uint64_t seed = 1;        ///< the scenario's seed, for the turns
 };
+
+/// A uniform number in [0, 1) from (seed, agent, count): splitmix64 of their mix.
+inline double unit_hash(std::uint64_t seed, std::uint64_t agent, std::uint64_t count) {
+  std::uint64_t z = seed * 0x9E3779B97F4A7C15ull + (agent << 32) + count;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * 0x1.0p-53;
+}
 
 constexpr double kProgressFraction = 0.25;  ///< less progress than this share of the nominal's: deadlocked
 
@@ -201,10 +221,10 @@ class CbfQp final : public Controller {
       Vec<D> u_nom = o_.k_nom * e;
       const double cap = std::min(o_.max_speed, e.norm() / p_.dt), un = u_nom.norm();
       if (un > cap) u_nom *= cap / un;
-      // deadlock detour: the nominal turned by detour_angle to the left, same magnitude
+      // deadlock detour: the nominal turned by this detour's angle to the left, same magnitude
       if (memory_[i].detour_until > in.state.t && un > 0.0) {
         const Vec<D> dir = e / e.norm();
-        const double a = o_.detour_angle * std::numbers::pi / 180.0;
+        const double a = memory_[i].detour_angle * std::numbers::pi / 180.0;
         u_nom = u_nom.norm() * (std::cos(a) * dir + std::sin(a) * left_of<D>(dir));
       }
 
@@ -274,6 +294,12 @@ class CbfQp final : public Controller {
         continue;
       }
       if (t - m.check_time < W * (1.0 - 1e-9)) continue;
+      if (m.detour_until > m.check_time && m.detour_until <= t) {
+        // the window held a detour, which leaves the goal direction on purpose: judge the next
+        m.check_time = t;
+        m.check_error = err;
+        continue;
+      }
       const double nominal = std::min(o_.max_speed * W, m.check_error * (1.0 - std::exp(-o_.k_nom * W)));
       const bool progressed = m.check_error - err >= kProgressFraction * nominal;
       const bool detouring = m.detour_until > t;
@@ -284,6 +310,11 @@ class CbfQp final : public Controller {
         ++stats.deadlocks_detected;
         m.detoured = true;
         m.detour_until = t + W;
+        // this detour's angle: uniform in [angle - spread, angle + spread] within (0, 180) deg
+        const double lo = std::max(o_.detour_angle - o_.detour_spread, 0.0);
+        const double hi = std::min(o_.detour_angle + o_.detour_spread, 180.0);
+        m.detour_angle = std::clamp(lo + (hi - lo) * unit_hash(o_.seed, i, m.detours), 1e-9, 180.0 - 1e-9);
+        ++m.detours;
       }
       m.check_time = t;
       m.check_error = err;
@@ -295,6 +326,8 @@ class CbfQp final : public Controller {
     double check_error = 0.0;   ///< [m] distance to the goal then
     double detour_until = 0.0;  ///< [s] detouring while t < detour_until
     bool detoured = false;      ///< detected and not yet resolved
+    double detour_angle = 0.0;  ///< [deg] turn of the current detour, (0, 180)
+    std::uint64_t detours = 0;  ///< detours of this agent so far
   };
 
   Params p_;
@@ -323,6 +356,8 @@ std::unique_ptr<Controller> make_cbf_qp(const Scenario& s, const OptionReader& o
   o.discrete_guard = options.boolean("discrete_guard", o.discrete_guard);
   o.deadlock_window = options.number("deadlock_window", o.deadlock_window, 0.0, 1e9);
   o.detour_angle = options.number("detour_angle", o.detour_angle, 1e-9, 180.0 - 1e-9);
+  o.detour_spread = options.number("detour_spread", o.detour_spread, 0.0, 180.0);
+  o.seed = s.seed;
   return std::make_unique<CbfQp>(s.params, o);
 }
 

@@ -31,7 +31,7 @@ const std::vector<Entry>& entries() {
        make_orca},
       {"cbf-qp", "safety barrier certificates (Wang, Ames, Egerstedt 2017): per-agent QP, -2 dx^T u <= gamma h^3",
        {"k_nom", "max_speed", "gamma", "exponent", "sensing_radius", "discrete_guard",
-        "deadlock_window", "detour_angle"}, make_cbf_qp},
+        "deadlock_window", "detour_angle", "detour_spread"}, make_cbf_qp},
       {"apf", "artificial potential field (Khatib 1986): attraction to the goal, repulsion within rho0",
        {"k_att", "attractive_radius", "k_rep", "rho0", "rho_floor", "max_speed"}, make_apf},
   };
