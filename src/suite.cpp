@@ -57,6 +57,15 @@ const std::vector<SuiteDef>& definitions() {
        [] { return seeds("dense-200", "random-200", 10, {"R=98", "t_end=120"}); }},
       {"random-3d", "20 random agents in a ball of radius 98 (3D), seeds 1-50",
        [] { return seeds("random-3d-20", "random-20", 50, {"dimension=3"}); }},
+      {"matched", "random-20 (seeds 1-100), circle-8..64 and dense-200 (seeds 1-10) with one speed "
+                  "limit for all, max_speed = 5 m/s: for lbf, orca, cbf-qp and apf (the paper's laws have none)",
+       [] {
+         std::vector<SuiteCase> c = seeds("random-20, 5 m/s", "random-20", 100, {"max_speed=5"});
+         for (int n : {8, 16, 32, 64})
+           c.push_back({"circle-" + std::to_string(n) + ", 5 m/s", "circle-" + std::to_string(n), {"max_speed=5"}});
+         for (auto& x : seeds("dense-200, 5 m/s", "random-200", 10, {"R=98", "t_end=120", "max_speed=5"})) c.push_back(x);
+         return c;
+       }},
       {"all", "paper, random-20, circle, dense and random-3d together (the README's table)",
        [] {
          std::vector<SuiteCase> c;

@@ -110,6 +110,13 @@ TEST(CliBadInput, UnknownControllerOptionSuggestsNearest) {
                        "(did you mean \"neighbor_velocity\"?)");
 }
 
+TEST(CliBadInput, LbfSpeedLimitGivenTwice) {
+  json doc = valid_doc();
+  doc["controller"] = "lbf";
+  doc["options"] = {{"v_max", 5}, {"max_speed", 5}};
+  expect_rejected(doc, "bad.json: options.max_speed: the same limit as options.v_max: give one of them");
+}
+
 TEST(CliBadInput, DimensionNotTwoOrThree) {
   json doc = valid_doc();
   doc["dimension"] = 4;

@@ -369,6 +369,11 @@ TEST(LbfRun, SpeedLimitHolds) {
   EXPECT_EQ(r.safety.safety_violations, 0);
   EXPECT_EQ(r.safety.collisions, 0);
   EXPECT_TRUE(r.all_arrived) << r.stop_reason;
+  // max_speed (the other controllers' name) is the same limit
+  const Summary m = run(load("random-20-1", {"max_speed=20"}));
+  EXPECT_EQ(m.safety.max_speed, r.safety.max_speed);
+  EXPECT_EQ(m.makespan, r.makespan);
+  EXPECT_EQ(m.control.speed_limited, r.control.speed_limited);
 }
 
 // (f) the neighbour velocity sensed one step late

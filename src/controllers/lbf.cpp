@@ -388,7 +388,11 @@ std::unique_ptr<Controller> make_lbf(const Scenario& s, const OptionReader& o) {
   LbfOptions opt;
   opt.simultaneous = o.choice("neighbor_velocity", "simultaneous", {"simultaneous", "previous"}) == "simultaneous";
   opt.kappa = o.number("kappa", opt.kappa, 1e-9, 1e9);
+  // max_speed: the name orca, cbf-qp and apf give their limit (a suite can set one for all)
+  if (o.has("v_max") && o.has("max_speed"))
+    o.fail("max_speed", "the same limit as options.v_max: give one of them");
   opt.v_max = o.number("v_max", opt.v_max, 0.0, 1e12);
+  opt.v_max = o.number("max_speed", opt.v_max, 0.0, 1e12);
   opt.deadlock_window = o.number("deadlock_window", opt.deadlock_window, 1e-9, 1e9);
   opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress, 0.0, 1e9);
   opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c, s.params.d_c, 1e12);

@@ -25,7 +25,7 @@ const std::vector<Entry>& entries() {
       {"gradient", "the paper's gradient term alone, -k1 ||g||^(alpha-1) g (ablation)", {},
        make_gradient},
       {"lbf", "well-posed: the paper's barrier and rate as constraints, exact neighbour velocities",
-       {"neighbor_velocity", "kappa", "v_max", "deadlock_window", "deadlock_progress", "nominal", "clearance_radius"}, make_lbf},
+       {"neighbor_velocity", "kappa", "v_max", "max_speed", "deadlock_window", "deadlock_progress", "nominal", "clearance_radius"}, make_lbf},
       {"orca", "Optimal Reciprocal Collision Avoidance (van den Berg et al. 2011), as RVO2",
        {"neighbor_dist", "max_neighbors", "time_horizon", "time_horizon_obst", "max_speed", "pref_speed", "radius"},
        make_orca},
@@ -67,6 +67,10 @@ double OptionReader::number(const std::string& key, double fallback, double lo, 
     throw InputError(source_, "options." + key,
                      "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return x;
+}
+
+void OptionReader::fail(const std::string& key, const std::string& problem) const {
+  throw InputError(source_, "options." + key, problem);
 }
 
 bool OptionReader::boolean(const std::string& key, bool fallback) const {

@@ -23,6 +23,8 @@ class OptionReader {
   /// A finite number option in [lo, hi].
   double number(const std::string& key, double fallback, double lo, double hi) const;
   bool boolean(const std::string& key, bool fallback) const;
+  /// Throws InputError for options.key with this reader's source.
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
 
  private:
   const nlohmann::json& options_;
