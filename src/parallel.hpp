@@ -100,8 +100,10 @@ T reduce_blocks(std::size_t n, const T& init, Body&& body, Join&& join, std::vec
   if (partials.size() < blocks) partials.resize(blocks);
 #pragma omp parallel for schedule(static) if (blocks >= 2)
   for (std::size_t b = 0; b < blocks; ++b) {
-    partials[b] = init;
-    body(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), partials[b]);
+    // accumulated in a local (a register, not a cache line a neighbouring block may share)
+    T part = init;
+    body(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), part);
+    partials[b] = part;
   }
   T acc = init;
   for (std::size_t b = 0; b < blocks; ++b) join(acc, partials[b]);
@@ -109,7 +111,9 @@ T reduce_blocks(std::size_t n, const T& init, Body&& body, Join&& join, std::vec
 }
 
 /// One slot of per-thread scratch for each thread of the coming parallel region; slot(i) is
-/// the calling thread's. Resized before the region (no allocation once big enough).
+/// the calling thread's. Resized before the region (no allocation once big enough). Each slot
+/// has cache lines of its own: counters bumped by every agent would otherwise bounce one line
+/// between the cores (false sharing) and serialise the threads.
 template <class T>
 class PerThread {
  public:
@@ -118,11 +122,18 @@ class PerThread {
     const std::size_t t = static_cast<std::size_t>(max_threads());
     if (slots_.size() < t) slots_.resize(t);
   }
-  T& mine() { return slots_[static_cast<std::size_t>(thread_index())]; }
-  std::vector<T>& all() { return slots_; }
+  T& mine() { return slots_[static_cast<std::size_t>(thread_index())].value; }
+  /// Calls f(T&) for every slot, in thread order.
+  template <class F>
+  void for_each(F&& f) {
+    for (Slot& s : slots_) f(s.value);
+  }
 
  private:
-  std::vector<T> slots_;
+  struct alignas(64) Slot {
+    T value{};
+  };
+  std::vector<Slot> slots_;
 };
 
 /// total += part, counter by counter (integers: exact in any order).
@@ -143,10 +154,10 @@ class ThreadStats : public PerThread<ControlStats> {
  public:
   void reset() {
     prepare();
-    for (ControlStats& s : all()) s = ControlStats{};
+    for_each([](ControlStats& s) { s = ControlStats{}; });
   }
   void sum_into(ControlStats& total) {
-    for (const ControlStats& s : all()) add_stats(total, s);
+    for_each([&](const ControlStats& s) { add_stats(total, s); });
   }
 };
 
