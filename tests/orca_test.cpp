@@ -435,6 +435,7 @@ Rvo2Line rvo2_line(const Vec<2>& p, const Vec<2>& v_rel, const Vec<2>& v_i, doub
 TEST(Orca, VelocitiesAreRvo2sOnADenseCircle) {
   nlohmann::json doc = builtin("rvo2-circle");
   doc["generator"] = {{"type", "circle"}, {"count", 64}, {"radius", 51.2}};
+  doc["options"].erase("pref_speed");  // preferred speed = max_speed, as v_pref below
   doc["R"] = 60.0;
   doc["t_end"] = 250.0;
   const Scenario s = scenario_from_json(doc, "test");
