@@ -28,19 +28,6 @@ inline bool closer(double d2, std::size_t i, double best_d2, std::size_t best_i)
 
 }  // namespace
 
-void UniformGrid::Layer::scan_cell(std::size_t cell, const double* p, std::size_t self, std::size_t offset,
-                                   double& best_d2, std::size_t& best_i) const {
-  for (std::uint32_t s = cell_start[cell]; s < cell_start[cell + 1]; ++s) {
-    const std::size_t i = index[s];
-    if (i == self) continue;
-    const double d2 = dist2(p, s);
-    if (closer(d2, i + offset, best_d2, best_i)) {
-      best_d2 = d2;
-      best_i = i + offset;
-    }
-  }
-}
-
 void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
   dim = dim_in;
   const std::size_t n = points.size() / dim;
@@ -161,12 +148,16 @@ void UniformGrid::Layer::ring_search(const double* p, std::size_t self, std::siz
     for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
       for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1]) {
         const bool edge_yz = (dim == 3 && std::abs(c[2] - home[2]) == ring) || std::abs(c[1] - home[1]) == ring;
-        // inside the shell only the two cells with |c0 - home0| == ring are on it
-        const std::int64_t step = edge_yz ? 1 : std::max<std::int64_t>(2 * ring, 1);
-        for (c[0] = home[0] - ring; c[0] <= home[0] + ring; c[0] += step) {
-          if (c[0] < lo_c[0] || c[0] > hi_c[0]) continue;
-          scan_cell(flat_cell(c), p, self, offset, best_d2, best_i);
+        c[0] = 0;
+        const std::size_t row = flat_cell(c);
+        if (edge_yz) {  // the whole row is on the shell: one run of slots
+          scan_cells(row + lo_c[0], row + hi_c[0], p, self, offset, best_d2, best_i);
+          continue;
         }
+        // inside the shell only the cells with |c0 - home0| == ring are on it
+        if (home[0] - ring >= 0) scan_cells(row + home[0] - ring, row + home[0] - ring, p, self, offset, best_d2, best_i);
+        if (ring > 0 && home[0] + ring < cells[0])
+          scan_cells(row + home[0] + ring, row + home[0] + ring, p, self, offset, best_d2, best_i);
       }
   }
 }
@@ -179,10 +170,13 @@ void UniformGrid::Layer::box_search(const double* p, double r, std::size_t self,
     lo_c[k] = cell_of(p[k] - r, k);
     hi_c[k] = cell_of(p[k] + r, k);
   }
-  std::int64_t c[3] = {0, 0, 0};
+  // a row of cells along axis 0 is one run of slots
+  std::int64_t c[3] = {lo_c[0], 0, 0};
   for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
-    for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1])
-      for (c[0] = lo_c[0]; c[0] <= hi_c[0]; ++c[0]) scan_cell(flat_cell(c), p, self, offset, best_d2, best_i);
+    for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1]) {
+      const std::size_t first = flat_cell(c);
+      scan_cells(first, first + static_cast<std::size_t>(hi_c[0] - lo_c[0]), p, self, offset, best_d2, best_i);
+    }
 }
 
 void UniformGrid::build(int dim, std::span<const double> a, std::span<const double> b) {

@@ -100,11 +100,21 @@ class UniformGrid {
       }
       return s;
     }
-    /// Offers every point of `cell` except local index `self` to the running nearest
+    /// Offers every point in the cells [first, last] of one row (consecutive cells along
+    /// axis 0 hold consecutive slots) except local index `self` to the running nearest
     /// (best_d2, best_i), best_i a global index (local + offset): closer by (squared distance,
     /// index), so ties go to the lowest index.
-    void scan_cell(std::size_t cell, const double* p, std::size_t self, std::size_t offset, double& best_d2,
-                   std::size_t& best_i) const;
+    void scan_cells(std::size_t first, std::size_t last, const double* p, std::size_t self, std::size_t offset,
+                    double& best_d2, std::size_t& best_i) const {
+      for (std::uint32_t s = cell_start[first]; s < cell_start[last + 1]; ++s) {
+        const std::size_t i = index[s];
+        const double d2 = dist2(p, s);
+        if (i != self && (d2 < best_d2 || (d2 == best_d2 && i + offset < best_i))) {
+          best_d2 = d2;
+          best_i = i + offset;
+        }
+      }
+    }
     /// Rings of cells around p until no unvisited point can beat the running nearest.
     void ring_search(const double* p, std::size_t self, std::size_t offset, double& best_d2, std::size_t& best_i) const;
     /// Every cell that meets the box p +- r.
@@ -135,16 +145,16 @@ void UniformGrid::Layer::for_each_within(const double* p, double radius, std::si
     hi_c[k] = cell_of(p[k] + radius, k);
   }
   const double r2 = radius * radius;
-  std::int64_t c[3] = {0, 0, 0};
+  // a row of cells along axis 0 is one run of slots
+  std::int64_t c[3] = {lo_c[0], 0, 0};
   for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
-    for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1])
-      for (c[0] = lo_c[0]; c[0] <= hi_c[0]; ++c[0]) {
-        const std::size_t cell = flat_cell(c);
-        for (std::uint32_t s = cell_start[cell]; s < cell_start[cell + 1]; ++s) {
-          const double d2 = dist2(p, s);
-          if (d2 <= r2) f(static_cast<std::size_t>(index[s]) + offset, d2);
-        }
+    for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1]) {
+      const std::size_t first = flat_cell(c), last = first + static_cast<std::size_t>(hi_c[0] - lo_c[0]);
+      for (std::uint32_t s = cell_start[first]; s < cell_start[last + 1]; ++s) {
+        const double d2 = dist2(p, s);
+        if (d2 <= r2) f(static_cast<std::size_t>(index[s]) + offset, d2);
       }
+    }
 }
 
 template <class F>
