@@ -82,11 +82,9 @@ TEST(NoAllocation, CounterSeesAnAllocation) {
   EXPECT_GE(allocations.load(), 2);
 }
 
-// the run loop and these controllers keep all their scratch. cbf-qp is not listed: its QP
-// solver returns Eigen vectors (SmallQpResult), one allocation per agent-step
-// (docs/performance.md).
+// the run loop and every controller keep all their scratch (cbf-qp: a SmallQp per thread)
 INSTANTIATE_TEST_SUITE_P(Controllers, NoAllocation,
-                         ::testing::Combine(::testing::Values("lbf-paper", "gradient", "lbf", "orca", "apf"),
+                         ::testing::Combine(::testing::Values("lbf-paper", "gradient", "lbf", "orca", "cbf-qp", "apf"),
                                             ::testing::Values(1, 2)),
                          [](const auto& info) {
                            std::string n = std::get<0>(info.param) + "_" + std::to_string(std::get<1>(info.param));

@@ -206,8 +206,7 @@ class CbfQp final : public Controller {
     parallel_for(n, [&](std::size_t i) {
       Scratch& sc = scratch_.mine();
       std::vector<std::size_t>& neighbours_ = sc.neighbours;
-      Eigen::MatrixXd& A_ = sc.A;
-      Eigen::VectorXd& b_ = sc.b;
+
       ControlStats& stats = thread_stats_.mine();
       auto out = row<D>(v.data(), i);
       if (in.state.arrived[i]) {
@@ -236,8 +235,11 @@ class CbfQp final : public Controller {
       std::sort(neighbours_.begin(), neighbours_.end());
       const Eigen::Index m = static_cast<Eigen::Index>(neighbours_.size());
       const Eigen::Index mp = static_cast<Eigen::Index>(poly.normals.size());
-      A_.resize(m + mp, D);
-      b_.resize(m + mp);
+      // rows in the thread's buffers (their capacity kept: no allocation once warm)
+      sc.A.resize(static_cast<std::size_t>((m + mp) * D));
+      sc.b.resize(static_cast<std::size_t>(m + mp));
+      Eigen::Map<Eigen::MatrixXd> A_(sc.A.data(), m + mp, D);
+      Eigen::Map<Eigen::VectorXd> b_(sc.b.data(), m + mp);
       for (Eigen::Index k = 0; k < m; ++k) {
         const std::size_t j = neighbours_[static_cast<std::size_t>(k)];
         const Vec<D> dx = x_i - row<D>(agent_position(s, in.state, j), 0);
@@ -248,14 +250,15 @@ class CbfQp final : public Controller {
       }
 
       // 1. the certificate alone: exact whenever its solution is within the speed limit
-      SmallQpResult r = solve_small_qp(u_nom, A_.topRows(m), b_.head(m));
+      SmallQp& r = sc.qp;
+      r.solve(u_nom, A_.topRows(m), b_.head(m));
       if (!r.optimal()) {
         ++stats.infeasible_events;  // fallback 2: stop
         out.setZero();
         return;
       }
-      if (r.u.norm() <= o_.max_speed * (1.0 + 1e-12)) {
-        out = r.u;
+      if (r.u().norm() <= o_.max_speed * (1.0 + 1e-12)) {
+        out = r.u();
         return;
       }
       // 2. too fast (some h_ij < 0): add the inscribed speed polytope
@@ -263,12 +266,13 @@ class CbfQp final : public Controller {
         A_.row(m + k) = poly.normals[static_cast<std::size_t>(k)].transpose();
         b_[m + k] = poly.offset;
       }
-      const SmallQpResult limited = solve_small_qp(u_nom, A_, b_);
+      SmallQp& limited = sc.qp_limited;
+      limited.solve(u_nom, A_, b_);
       if (limited.optimal()) {
-        out = limited.u;
+        out = limited.u();
       } else {
         ++stats.infeasible_events;  // fallback 1: drop the speed limit
-        out = r.u;
+        out = r.u();
       }
     });
     thread_stats_.sum_into(stats);
@@ -337,8 +341,9 @@ class CbfQp final : public Controller {
   SpeedPolytope<3> polygon3_;
   struct Scratch {
     std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
-    Eigen::MatrixXd A;                    ///< constraint rows
-    Eigen::VectorXd b;                    ///< bounds
+    std::vector<double> A;                ///< constraint rows, column-major (m x D)
+    std::vector<double> b;                ///< bounds (m)
+    SmallQp qp, qp_limited;               ///< the certificate's QP, and with the speed limit
   };
   PerThread<Scratch> scratch_;  ///< per thread
   ThreadStats thread_stats_;    ///< counters of each thread during compute()

@@ -14,6 +14,7 @@
 #include <Eigen/QR>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 namespace ftnav {
 
@@ -22,18 +23,20 @@ namespace {
 constexpr double kFeasTol = 1e-12;  // relative constraint tolerance (small_qp.hpp)
 constexpr double kDepTol = 1e-9;    // ||z|| below this: a_p depends on the active normals
 
+using Vec = SmallQp::Vector;
+using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kQpMaxVariables, kQpMaxVariables>;
+
 // u and lambda_W from the active set alone: the projection of u_nom onto {N^T u = b_W}.
 // N^T N = R^T R with N = Q R.
-void project_on_active(const Eigen::VectorXd& u_nom, const Eigen::MatrixXd& N, const Eigen::VectorXd& b_W,
-                       Eigen::VectorXd& u, Eigen::VectorXd& lambda_W) {
+void project_on_active(const Vec& u_nom, const Mat& N, const Vec& b_W, Vec& u, Vec& lambda_W) {
   if (N.cols() == 0) {
     u = u_nom;
     lambda_W.resize(0);
     return;
   }
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(N);
+  const Eigen::HouseholderQR<Mat> qr(N);
   const auto R = qr.matrixQR().topLeftCorner(N.cols(), N.cols()).triangularView<Eigen::Upper>();
-  Eigen::VectorXd w = N.transpose() * u_nom - b_W;
+  Vec w = N.transpose() * u_nom - b_W;
   R.transpose().solveInPlace(w);
   R.solveInPlace(w);
   lambda_W = w.cwiseMax(0.0);
@@ -42,51 +45,50 @@ void project_on_active(const Eigen::VectorXd& u_nom, const Eigen::MatrixXd& N, c
 
 }  // namespace
 
-SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
-                             const Eigen::Ref<const Eigen::MatrixXd>& A,
-                             const Eigen::Ref<const Eigen::VectorXd>& b) {
-  const Eigen::Index n = u_nom.size(), m = A.rows();
-  SmallQpResult res;
-  res.lambda = Eigen::VectorXd::Zero(m);
-  res.u = u_nom;
+SmallQp::Status SmallQp::solve(const Eigen::Ref<const Eigen::VectorXd>& u_nom_in,
+                               const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) {
+  const Eigen::Index n = u_nom_in.size(), m = A.rows();
+  if (n > kQpMaxVariables) throw std::invalid_argument("SmallQp: more than kQpMaxVariables unknowns");
+  const Vec u_nom = u_nom_in;
+  const auto sm = static_cast<std::size_t>(m);
+  lambda_.assign(sm, 0.0);
+  active_.clear();
+  iterations_ = 0;
+  u_ = u_nom;
+  auto row = [&](Eigen::Index i) { return Eigen::Map<const Eigen::VectorXd>(&rows_[static_cast<std::size_t>(i * n)], n); };
 
   // scale rows to unit norm; a zero row is 0 <= b_i
-  Eigen::MatrixXd As(m, n);
-  Eigen::VectorXd bs(m), norm(m);
+  rows_.resize(sm * static_cast<std::size_t>(n));
+  bs_.resize(sm);
+  norm_.resize(sm);
   for (Eigen::Index i = 0; i < m; ++i) {
-    norm[i] = A.row(i).norm();
-    if (norm[i] == 0.0) {
-      As.row(i).setZero();
-      bs[i] = b[i];
-      if (b[i] < 0.0) {
-        res.status = SmallQpResult::Status::infeasible;
-        res.lambda[i] = 1.0;  // 0^T u <= b_i < 0
-        return res;
-      }
-      continue;
+    const double nrm = A.row(i).norm();
+    norm_[i] = nrm;
+    for (Eigen::Index k = 0; k < n; ++k) rows_[static_cast<std::size_t>(i * n + k)] = nrm == 0.0 ? 0.0 : A(i, k) / nrm;
+    bs_[i] = nrm == 0.0 ? b[i] : b[i] / nrm;
+    if (nrm == 0.0 && b[i] < 0.0) {
+      lambda_[i] = 1.0;  // 0^T u <= b_i < 0
+      return status_ = Status::infeasible;
     }
-    As.row(i) = A.row(i) / norm[i];
-    bs[i] = b[i] / norm[i];
   }
 
-  std::vector<int> W;        // active rows
-  Eigen::VectorXd lambda_W;  // their multipliers (scaled rows)
-  Eigen::MatrixXd N(n, 0);   // their normals as columns
-  Eigen::VectorXd u = u_nom;
+  std::vector<int>& W = active_;  // active rows
+  Vec lambda_W(0);               // their multipliers (scaled rows)
+  Mat N(n, 0);                   // their normals as columns
+  Vec u = u_nom;
   const int max_iterations = 100 + 20 * static_cast<int>(m + n);
-  std::vector<char> is_active(static_cast<std::size_t>(m), 0);
+  is_active_.assign(sm, 0);
 
   auto rebuild_N = [&] {
     N.resize(n, static_cast<Eigen::Index>(W.size()));
-    for (std::size_t k = 0; k < W.size(); ++k) N.col(static_cast<Eigen::Index>(k)) = As.row(W[k]).transpose();
+    for (std::size_t k = 0; k < W.size(); ++k) N.col(static_cast<Eigen::Index>(k)) = row(W[k]);
   };
-  auto finish = [&](SmallQpResult::Status status) {
-    res.status = status;
-    res.u = u;
-    res.active = W;
-    if (status != SmallQpResult::Status::infeasible)
-      for (std::size_t k = 0; k < W.size(); ++k) res.lambda[W[k]] = lambda_W[static_cast<Eigen::Index>(k)] / norm[W[k]];
-    return res;
+  auto finish = [&](Status status) {
+    status_ = status;
+    u_ = u;
+    if (status != Status::infeasible)
+      for (std::size_t k = 0; k < W.size(); ++k) lambda_[W[k]] = lambda_W[static_cast<Eigen::Index>(k)] / norm_[W[k]];
+    return status;
   };
 
   for (;;) {
@@ -95,32 +97,32 @@ SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
     double worst = 0.0;
     const double un = u.norm();
     for (Eigen::Index i = 0; i < m; ++i) {
-      if (is_active[static_cast<std::size_t>(i)] || norm[i] == 0.0) continue;
-      const double s = As.row(i).dot(u) - bs[i];
-      if (s > kFeasTol * (1.0 + std::abs(bs[i]) + un) && s > worst) {
+      if (is_active_[static_cast<std::size_t>(i)] || norm_[i] == 0.0) continue;
+      const double s = row(i).dot(u) - bs_[i];
+      if (s > kFeasTol * (1.0 + std::abs(bs_[i]) + un) && s > worst) {
         worst = s;
         p = static_cast<int>(i);
       }
     }
-    if (p < 0) return finish(SmallQpResult::Status::optimal);
+    if (p < 0) return finish(Status::optimal);
 
     // step 2: raise lambda_p until p is tight, dropping active rows on the way
     double lambda_p = 0.0;
-    const Eigen::VectorXd a_p = As.row(p).transpose();
+    const Vec a_p = row(p);
     for (;;) {
-      if (++res.iterations > max_iterations) return finish(SmallQpResult::Status::iteration_limit);
+      if (++iterations_ > max_iterations) return finish(Status::iteration_limit);
       const Eigen::Index q = N.cols();
-      Eigen::VectorXd z = a_p, r(q);
+      Vec z = a_p, r(q);
       if (q > 0) {
-        const Eigen::HouseholderQR<Eigen::MatrixXd> qr(N);
-        const Eigen::MatrixXd Q1 = qr.householderQ() * Eigen::MatrixXd::Identity(n, q);
-        const Eigen::VectorXd c = Q1.transpose() * a_p;
+        const Eigen::HouseholderQR<Mat> qr(N);
+        const Mat Q1 = qr.householderQ() * Mat::Identity(n, q);
+        const Vec c = Q1.transpose() * a_p;
         z = a_p - Q1 * c;
         r = c;
         qr.matrixQR().topLeftCorner(q, q).triangularView<Eigen::Upper>().solveInPlace(r);
       }
       const bool dependent = z.norm() <= kDepTol;
-      const double s_p = a_p.dot(u) - bs[p];
+      const double s_p = a_p.dot(u) - bs_[p];
 
       // partial step: the first active multiplier to reach 0
       double t1 = std::numeric_limits<double>::infinity();
@@ -134,9 +136,9 @@ SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
 
       if (dependent && k_drop < 0) {
         // a_p = N r with r <= 0: Farkas certificate in the original row scaling
-        for (Eigen::Index k = 0; k < q; ++k) res.lambda[W[static_cast<std::size_t>(k)]] = -r[k] / norm[W[static_cast<std::size_t>(k)]];
-        res.lambda[p] = 1.0 / norm[p];
-        return finish(SmallQpResult::Status::infeasible);
+        for (Eigen::Index k = 0; k < q; ++k) lambda_[W[static_cast<std::size_t>(k)]] = -r[k] / norm_[W[static_cast<std::size_t>(k)]];
+        lambda_[p] = 1.0 / norm_[p];
+        return finish(Status::infeasible);
       }
 
       const double t = std::min(t1, t2);
@@ -147,15 +149,15 @@ SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
       if (t2 <= t1) {
         // full step: p joins the active set; refresh u and lambda_W exactly from it
         W.push_back(p);
-        is_active[static_cast<std::size_t>(p)] = 1;
+        is_active_[static_cast<std::size_t>(p)] = 1;
         rebuild_N();
-        Eigen::VectorXd b_W(static_cast<Eigen::Index>(W.size()));
-        for (std::size_t k = 0; k < W.size(); ++k) b_W[static_cast<Eigen::Index>(k)] = bs[W[k]];
+        Vec b_W(static_cast<Eigen::Index>(W.size()));
+        for (std::size_t k = 0; k < W.size(); ++k) b_W[static_cast<Eigen::Index>(k)] = bs_[W[k]];
         project_on_active(u_nom, N, b_W, u, lambda_W);
         break;
       }
       // partial step: drop the active row whose multiplier reached 0, keep raising lambda_p
-      is_active[static_cast<std::size_t>(W[static_cast<std::size_t>(k_drop)])] = 0;
+      is_active_[static_cast<std::size_t>(W[static_cast<std::size_t>(k_drop)])] = 0;
       W.erase(W.begin() + k_drop);
       for (Eigen::Index k = k_drop; k + 1 < lambda_W.size(); ++k) lambda_W[k] = lambda_W[k + 1];
       lambda_W.conservativeResize(lambda_W.size() - 1);
@@ -163,6 +165,19 @@ SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
       rebuild_N();
     }
   }
+}
+
+SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
+                             const Eigen::Ref<const Eigen::MatrixXd>& A,
+                             const Eigen::Ref<const Eigen::VectorXd>& b) {
+  SmallQp qp;
+  SmallQpResult res;
+  res.status = qp.solve(u_nom, A, b);
+  res.u = qp.u();
+  res.lambda = qp.lambda();
+  res.active = qp.active();
+  res.iterations = qp.iterations();
+  return res;
 }
 
 }  // namespace ftnav

@@ -2,7 +2,7 @@
 //
 //   minimise 1/2 ||u - u_nom||^2   subject to   A u <= b,      u in R^n, A (m x n),
 //
-// for few variables (n = 2 or 3 here; any n works) and tens of constraints. The method is the
+// for few variables (n = 2 or 3 here; at most 6) and tens of constraints. The method is the
 // dual active-set method of Goldfarb and Idnani ("A numerically stable dual method for solving
 // strictly convex quadratic programs", Math. Programming 27, 1983) with Hessian G = I: it
 // starts at the unconstrained minimiser u_nom and adds one violated constraint at a time,
@@ -31,6 +31,8 @@
 
 namespace ftnav {
 
+constexpr int kQpMaxVariables = 6;  ///< n <= this
+
 struct SmallQpResult {
   enum class Status { optimal, infeasible, iteration_limit };
   Status status = Status::optimal;
@@ -42,7 +44,39 @@ struct SmallQpResult {
   bool optimal() const { return status == Status::optimal; }
 };
 
-/// Solves min 1/2 ||u - u_nom||^2 s.t. A u <= b (A is m x n, b has m entries, m >= 0).
+/// The solver with its storage: solve() allocates nothing once it has seen the largest m
+/// (a controller keeps one per thread). n <= kQpMaxVariables.
+class SmallQp {
+ public:
+  using Status = SmallQpResult::Status;
+  using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kQpMaxVariables, 1>;
+
+  /// Solves min 1/2 ||u - u_nom||^2 s.t. A u <= b (A is m x n, b has m entries, m >= 0).
+  Status solve(const Eigen::Ref<const Eigen::VectorXd>& u_nom, const Eigen::Ref<const Eigen::MatrixXd>& A,
+               const Eigen::Ref<const Eigen::VectorXd>& b);
+
+  Status status() const { return status_; }
+  bool optimal() const { return status_ == Status::optimal; }
+  const Vector& u() const { return u_; }  ///< as SmallQpResult::u
+  /// (m) as SmallQpResult::lambda
+  Eigen::Map<const Eigen::VectorXd> lambda() const {
+    return {lambda_.data(), static_cast<Eigen::Index>(lambda_.size())};
+  }
+  const std::vector<int>& active() const { return active_; }
+  int iterations() const { return iterations_; }
+
+ private:
+  Status status_ = Status::optimal;
+  Vector u_;
+  std::vector<double> lambda_;
+  std::vector<int> active_;  ///< the active set W
+  int iterations_ = 0;
+  std::vector<double> rows_;  ///< (m x n, row-major) unit-scaled rows
+  std::vector<double> bs_, norm_;
+  std::vector<char> is_active_;
+};
+
+/// The same, returning a result of its own (for tests and one-off calls).
 SmallQpResult solve_small_qp(const Eigen::Ref<const Eigen::VectorXd>& u_nom,
                              const Eigen::Ref<const Eigen::MatrixXd>& A,
                              const Eigen::Ref<const Eigen::VectorXd>& b);
