@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The README's results command: every controller on every suite case (ftnav suite all), the
-# table written to docs/results/ and spliced into README.md between the results markers.
-# Takes about 10-20 minutes on 2 cores. Usage: scripts/results.sh [CONTROLLERS]
+# table written to docs/results/ and spliced into README.md between the results markers; then
+# the speed-limited controllers at one speed limit (ftnav suite matched) into
+# docs/results/matched/ and between the matched markers.
+# Takes about 30 minutes on 2 cores. Usage: scripts/results.sh [CONTROLLERS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 controllers="${1:-lbf-paper,gradient,lbf,orca,cbf-qp,apf}"
@@ -9,21 +11,23 @@ scripts/setup.sh
 scripts/build.sh
 ftnav=build/release/apps/ftnav
 "$ftnav" suite all --controllers "$controllers" --out docs/results
-{
-  echo "Machine: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores;" \
-       "ftnav $("$ftnav" --version | cut -d' ' -f2), commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)."
-  echo
-  cat docs/results/table.md
-} > docs/results/README-table.md
-/usr/bin/python3 - <<'PY'
-import re
+"$ftnav" suite matched --controllers lbf,orca,cbf-qp,apf --out docs/results/matched
+machine="Machine: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores;"\
+" ftnav $("$ftnav" --version | cut -d' ' -f2), commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)."
+for part in results matched; do
+  dir=docs/results
+  [ "$part" = matched ] && dir=docs/results/matched
+  { echo "$machine"; echo; cat "$dir/table.md"; } > "$dir/README-table.md"
+  /usr/bin/python3 - "$part" "$dir/README-table.md" <<'PY'
+import re, sys
+part, table = sys.argv[1], open(sys.argv[2]).read()
 readme = open("README.md").read()
-table = open("docs/results/README-table.md").read()
-begin, end = "<!-- results:begin -->", "<!-- results:end -->"
+begin, end = "<!-- %s:begin -->" % part, "<!-- %s:end -->" % part
 new, n = re.subn(re.escape(begin) + ".*?" + re.escape(end), begin + "\n" + table + "\n" + end, readme, flags=re.S)
 if n != 1:
-    raise SystemExit("README.md: the results markers are missing")
+    raise SystemExit("README.md: the %s markers are missing" % part)
 open("README.md.tmp", "w").write(new)
 PY
-mv README.md.tmp README.md
-echo "results: docs/results/table.md, README.md updated"
+  mv README.md.tmp README.md
+done
+echo "results: docs/results/table.md, docs/results/matched/table.md, README.md updated"
