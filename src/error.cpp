@@ -1,11 +1,35 @@
 #include "ftnav/error.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace ftnav {
 
+namespace {
+// what() is one line: a control character in a source, field or problem (a JSON key "a\nb",
+// a path with a tab) is written as an escape, \n, \t, \r or \xHH (found by fuzzing).
+std::string one_line(const std::string& s) {
+  std::string out;
+  out.reserve(s.size());
+  for (const char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) out += c;
+    else if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (c == '\r') out += "\\r";
+    else {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      out += hex;
+    }
+  }
+  return out;
+}
+}  // namespace
+
 InputError::InputError(std::string source, std::string field, std::string problem)
-    : std::runtime_error(source + ": " + (field.empty() ? "" : field + ": ") + problem),
+    : std::runtime_error(one_line(source) + ": " + (field.empty() ? "" : one_line(field) + ": ") +
+                         one_line(problem)),
       source_(std::move(source)),
       field_(std::move(field)),
       problem_(std::move(problem)) {}

@@ -39,7 +39,7 @@ class DartBoard {
 
   bool clear(const double* p, double d_c) const {
     std::int64_t c[3] = {0, 0, 0};
-    for (int k = 0; k < dim_; ++k) c[k] = static_cast<std::int64_t>(std::floor(p[k] / cell_));
+    for (int k = 0; k < dim_; ++k) c[k] = cell_of(p[k]);
     std::int64_t o[3] = {0, 0, 0};
     const std::int64_t oz = dim_ == 3 ? 1 : 0;
     for (o[2] = -oz; o[2] <= oz; ++o[2])
@@ -58,12 +58,18 @@ class DartBoard {
 
   void add(const double* p) {
     std::int64_t c[3] = {0, 0, 0};
-    for (int k = 0; k < dim_; ++k) c[k] = static_cast<std::int64_t>(std::floor(p[k] / cell_));
+    for (int k = 0; k < dim_; ++k) c[k] = cell_of(p[k]);
     cells_[key(c[0], c[1], c[2])].push_back(points_.size() / dim_);
     points_.insert(points_.end(), p, p + dim_);
   }
 
  private:
+  // floor(x / cell), clamped to +-2^62 so that the cast is defined for any R (R = 3e129 was a
+  // float-to-integer overflow, found by fuzzing); clamping keeps neighbouring cells neighbours.
+  // fmin/fmax also map a NaN to 2^62.
+  std::int64_t cell_of(double x) const {
+    return static_cast<std::int64_t>(std::fmax(-0x1p62, std::fmin(std::floor(x / cell_), 0x1p62)));
+  }
   static std::uint64_t key(std::int64_t a, std::int64_t b, std::int64_t c) {
     const auto u = [](std::int64_t v) { return static_cast<std::uint64_t>(v + (1LL << 20)) & 0x1FFFFF; };
     return u(a) | (u(b) << 21) | (u(c) << 42);

@@ -88,6 +88,13 @@ TEST(CliBadInput, UnknownFieldWithoutPlausibleName) {
   expect_rejected(doc, "bad.json: wibble: unknown field");
 }
 
+TEST(CliBadInput, ControlCharactersInAFieldNameStayOnOneLine) {
+  // a key with a newline (JSON "wib\nble\u0001") once made a two-line message (found by fuzzing)
+  json doc = valid_doc();
+  doc["wib\nble\x01"] = 5;
+  expect_rejected(doc, "bad.json: wib\\nble\\x01: unknown field");
+}
+
 TEST(CliBadInput, UnknownAgentFieldSuggestsNearest) {
   json doc = valid_doc();
   doc["agents"][1]["gaol"] = doc["agents"][1]["goal"];
