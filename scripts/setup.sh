@@ -5,6 +5,9 @@ packages=(build-essential cmake git pkg-config
           libeigen3-dev nlohmann-json3-dev libcli11-dev libboost-dev
           googletest libgtest-dev libgmock-dev libbenchmark-dev
           python3 python3-dev python3-numpy python3-matplotlib python3-pytest python3-pybind11 pybind11-dev)
+# scripts/fuzz.sh (scripts/test.sh runs it unless FTNAV_QUICK=1): clang, and the libFuzzer and
+# sanitizer runtimes (libclang_rt.fuzzer-x86_64.a), which clang-14 only recommends
+packages+=(clang-14 libclang-rt-14-dev)
 # the viewer's browser test and the optional animation export
 [ "${FTNAV_NO_BROWSER:-0}" = 1 ] || packages+=(chromium)
 missing=()

@@ -27,4 +27,6 @@ endforeach()
 add_test(NAME installed_package_downstream
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream -P ${CMAKE_CURRENT_SOURCE_DIR}/downstream/check.cmake)
-set_tests_properties(installed_package_downstream PROPERTIES TIMEOUT 300)
+# label "packaging": the asan preset skips it (an instrumented libftnav.a does not link into the
+# uninstrumented downstream project; docs/reliability.md)
+set_tests_properties(installed_package_downstream PROPERTIES TIMEOUT 300 LABELS packaging)
