@@ -12,6 +12,7 @@
 #include "ftnav/generators.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "controller_test_util.hpp"
 
 namespace ftnav {
 namespace {
@@ -19,23 +20,13 @@ namespace {
 using Eigen::VectorXd;
 
 // One kinetic agent (index 0) and its surroundings for one compute().
-struct World {
+struct World : test::Surroundings {
   Scenario scenario;
   State state;
-  UniformGrid grid;
-  Neighborhood nb;
 
   std::vector<double> compute(const nlohmann::json& options, ControlStats& stats) {
     scenario.options = options;
-    grid.build(scenario.dimension, state.x, scenario.static_position);
-    const std::size_t n = scenario.N();
-    nb.nearest.assign(n, 0);
-    nb.distance.assign(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Nearest near = grid.nearest(i);
-      nb.nearest[i] = near.index;
-      nb.distance[i] = near.distance;
-    }
+    index(scenario, state);
     auto c = make_controller("apf", scenario);
     std::vector<double> v(state.x.size(), 0.0);
     c->compute({scenario, state, nb, grid}, v, stats);

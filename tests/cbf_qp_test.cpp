@@ -15,6 +15,7 @@
 #include "ftnav/generators.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "controller_test_util.hpp"
 
 namespace ftnav {
 namespace {
@@ -228,23 +229,11 @@ TEST(SmallQp, DetectsConstructedInfeasibility) {
 // --- the controller -----------------------------------------------------------------------------
 
 // A world of N kinetic agents at random positions (and a few static ones) for one compute().
-struct World {
+struct World : test::Surroundings {
   Scenario scenario;
   State state;
-  UniformGrid grid;
-  Neighborhood nb;
 
-  void index() {
-    grid.build(scenario.dimension, state.x, scenario.static_position);
-    const std::size_t n = scenario.N();
-    nb.nearest.assign(n, 0);
-    nb.distance.assign(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      const Nearest near = grid.nearest(i);
-      nb.nearest[i] = near.index;
-      nb.distance[i] = near.distance;
-    }
-  }
+  void index() { Surroundings::index(scenario, state); }
 };
 
 // N agents uniform in a box of edge `box` (so pairs closer than d_c occur when `allow_unsafe`),
