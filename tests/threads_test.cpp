@@ -101,8 +101,9 @@ TEST_P(SameForAnyThreadCount, FinalStateHashesEqual) {
     EXPECT_EQ(std::memcmp(many.v.data(), one.v.data(), one.v.size() * sizeof(double)), 0);
     EXPECT_EQ(std::memcmp(many.v_next.data(), one.v_next.data(), one.v_next.size() * sizeof(double)), 0);
     ASSERT_EQ(many.B.size(), one.B.size());
-    if (!one.B.empty())  // no barrier (orca, cbf-qp, apf): data() may be null, and memcmp(null, ..., 0) is UB
+    if (!one.B.empty()) {  // no barrier (orca, cbf-qp, apf): data() may be null, and memcmp(null, ..., 0) is UB
       EXPECT_EQ(std::memcmp(many.B.data(), one.B.data(), one.B.size() * sizeof(double)), 0);
+    }
     EXPECT_EQ(many.hash, one.hash);
   }
 }
