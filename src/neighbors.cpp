@@ -21,11 +21,6 @@ inline double squared_distance(const double* p, const double* q, int dim) {
   return s;
 }
 
-// (d2, index) ordered lexicographically: the nearest, ties to the lowest index.
-inline bool closer(double d2, std::size_t i, double best_d2, std::size_t best_i) {
-  return d2 < best_d2 || (d2 == best_d2 && i < best_i);
-}
-
 }  // namespace
 
 void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
@@ -240,7 +235,7 @@ Nearest nearest_brute_force(int dim, std::span<const double> a, std::span<const 
   for (std::size_t i = 0; i < n; ++i) {
     if (i == self) continue;
     const double d2 = squared_distance(point(self), point(i), dim);
-    if (closer(d2, i, best_d2, best_i)) {
+    if (detail::closer(d2, i, best_d2, best_i)) {
       best_d2 = d2;
       best_i = i;
     }

@@ -19,6 +19,14 @@ std::string at_time(std::size_t i, double t) {
   o << "agent " << i << " at t = " << t << " s";
   return o.str();
 }
+
+// The grid of the agents at x: the static agents' layer is sorted at the first call (they
+// never move), the kinetic one at every call.
+void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x) {
+  if (built) return grid.update(x);
+  grid.build(s.dimension, x, s.static_position);
+  built = true;
+}
 }  // namespace
 
 std::int64_t step_budget(const Params& p) {
@@ -82,14 +90,8 @@ void Simulation::evaluate() {
   const ScopedThreads threads(threads_);
   const std::size_t n = scenario_.N(), dim = static_cast<std::size_t>(scenario_.dimension);
 
-  // stage: neighbours (kinetic agents first, then static, in one grid; the static agents'
-  // layer is sorted once, at the first evaluation)
-  if (!grid_built_) {
-    grid_.build(scenario_.dimension, state_.x, scenario_.static_position);
-    grid_built_ = true;
-  } else {
-    grid_.update(state_.x);
-  }
+  // stage: neighbours (kinetic agents first, then static, in one grid)
+  index_agents(grid_, grid_built_, scenario_, state_.x);
   find_nearest(grid_, neighborhood_);
 
   // stage: metrics of the state x_k
@@ -350,12 +352,7 @@ void Simulation::rk45_end_point(double h) {
     stage_state_.x = x;
     stage_state_.v = state_.v;
     stage_state_.arrived = state_.arrived;
-    if (!stage_grid_built_) {
-      stage_grid_.build(scenario_.dimension, x, scenario_.static_position);
-      stage_grid_built_ = true;
-    } else {
-      stage_grid_.update(x);
-    }
+    index_agents(stage_grid_, stage_grid_built_, scenario_, x);
     stage_neighborhood_.nearest.resize(n);
     stage_neighborhood_.distance.resize(n);
     find_nearest(stage_grid_, stage_neighborhood_);

@@ -30,6 +30,13 @@ struct Nearest {
   double distance = std::numeric_limits<double>::infinity();    ///< [m]
 };
 
+namespace detail {
+/// (d2, index) ordered lexicographically: the nearest, ties to the lowest index.
+inline bool closer(double d2, std::size_t i, double best_d2, std::size_t best_i) {
+  return d2 < best_d2 || (d2 == best_d2 && i < best_i);
+}
+}  // namespace detail
+
 class UniformGrid {
  public:
   /// Indexes a (then b). dim is 2 or 3. Each set gets its own layer of cells, with an edge
@@ -109,7 +116,7 @@ class UniformGrid {
       for (std::uint32_t s = cell_start[first]; s < cell_start[last + 1]; ++s) {
         const std::size_t i = index[s];
         const double d2 = dist2(p, s);
-        if (i != self && (d2 < best_d2 || (d2 == best_d2 && i + offset < best_i))) {
+        if (i != self && detail::closer(d2, i + offset, best_d2, best_i)) {
           best_d2 = d2;
           best_i = i + offset;
         }
