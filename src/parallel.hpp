@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "ftnav/controller.hpp"
@@ -85,6 +86,14 @@ template <class F>
 void parallel_for(std::size_t n, F&& f) {
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (std::size_t i = 0; i < n; ++i) f(i);
+}
+
+/// f(order[s]) for every s: parallel_for along a permutation of [0, n), such as the grid's
+/// cell order (UniformGrid::order(), agents close in space one after another, so that their
+/// grid queries hit the cache). The same rule: f writes only data of its own index.
+template <class F>
+void parallel_for_in(std::span<const std::uint32_t> order, F&& f) {
+  parallel_for(order.size(), [&](std::size_t s) { f(static_cast<std::size_t>(order[s])); });
 }
 
 /// Indices per block of a deterministic reduction: fixed, never derived from the thread count.

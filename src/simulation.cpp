@@ -76,9 +76,10 @@ void Simulation::set_threads(int threads) {
 }
 
 // nearest agent of every kinetic agent, from a grid of all agents; the nearest found before
-// (agents move little in a step) bounds the search, the answer is exact whatever it was
+// (agents move little in a step) bounds the search, the answer is exact whatever it was;
+// in the grid's cell order, which keeps the cells searched in cache
 void Simulation::find_nearest(const UniformGrid& grid, Neighborhood& out) const {
-  parallel_for(scenario_.N(), [&](std::size_t i) {
+  parallel_for_in(grid.order(), [&](std::size_t i) {
     const Nearest nb = grid.nearest(i, out.nearest[i]);
     out.nearest[i] = nb.index;
     out.distance[i] = nb.distance;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "parallel.hpp"
 
@@ -31,18 +32,25 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
   const int dim = s.dimension;
   const std::size_t n = s.N();
   const double d_c = s.params.d_c;
-  // stage: displacement lengths [m]; the longest bounds how far a partner can come from
+  // Both stages run in the grid's cell order and keep their per-agent data in it: an agent's
+  // partners are then its neighbours in that order too, and their coordinates and lengths are
+  // read from nearby memory (at 10^6 agents in random index order the reads of x[j] and
+  // len[j] per partner were the most expensive part of a step).
+  const std::span<const std::uint32_t> order = grid.order();
+  const std::span<const double> at = grid.coordinates(true), fixed_at = grid.coordinates(false);
+  // stage: displacement lengths [m] by slot; the longest bounds how far a partner can come from
   std::vector<double>& len = scratch.length;
   len.resize(n);
   const double longest = reduce_blocks(
       n, 0.0,
       [&](std::size_t begin, std::size_t end, double& part) {
-        for (std::size_t i = begin; i < end; ++i) {
+        for (std::size_t q = begin; q < end; ++q) {
+          const std::size_t i = order[q];
           double l2 = 0.0;
           for (int k = 0; k < dim; ++k)
             l2 += (x_new[i * dim + k] - x[i * dim + k]) * (x_new[i * dim + k] - x[i * dim + k]);
-          len[i] = std::sqrt(l2);
-          part = std::max(part, len[i]);
+          len[q] = std::sqrt(l2);
+          part = std::max(part, len[q]);
         }
       },
       [](double& acc, double part) { acc = std::max(acc, part); }, scratch.longest_partials);
@@ -52,19 +60,22 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
   // an agent whose nearest is farther than d_c + len_i + longest (with a relative margin for
   // the rounding of the lengths) has no partner to search
   const bool filter = nearest_distance.size() == n;
-  auto isolated = [&](std::size_t i) {
-    return filter && nearest_distance[i] > (d_c + len[i] + longest) * (1.0 + 1e-9);
+  auto isolated = [&](std::size_t i, std::size_t q) {
+    return filter && nearest_distance[i] > (d_c + len[q] + longest) * (1.0 + 1e-9);
   };
-  auto first_partner = [&](std::size_t i, PairViolation& hit) {
+  // agent i in slot q; its coordinates in the grid are x_i's copy
+  auto first_partner = [&](std::size_t i, std::size_t q, PairViolation& hit) {
     bool found = false;
-    grid.for_each_within(&x[i * dim], d_c + len[i] + longest, [&](std::size_t j, double d2) {
+    const double* xi = &at[q * dim];
+    grid.for_each_within_slot(xi, d_c + len[q] + longest, [&](std::size_t j, double d2, std::size_t t) {
       if (found || j == i) return;
-      if (j < n && len[j] > 0.0 && j < i) return;  // a pair of moving agents is checked once
+      const bool kinetic = j < n;
+      if (kinetic && len[t] > 0.0 && j < i) return;  // a pair of moving agents is checked once
       double p[3] = {0, 0, 0}, w[3] = {0, 0, 0};
-      const double* xj = j < n ? &x[j * dim] : &s.static_position[(j - n) * dim];
+      const double* xj = kinetic ? &at[t * dim] : &fixed_at[t * dim];
       for (int k = 0; k < dim; ++k) {
-        p[k] = x[i * dim + k] - xj[k];
-        w[k] = (x_new[i * dim + k] - x[i * dim + k]) - (j < n ? x_new[j * dim + k] - xj[k] : 0.0);
+        p[k] = xi[k] - xj[k];
+        w[k] = (x_new[i * dim + k] - xi[k]) - (kinetic ? x_new[j * dim + k] - xj[k] : 0.0);
       }
       const double closest = closest_approach(p, w, dim);
       const double start = std::sqrt(d2);
@@ -76,15 +87,20 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
     });
     return found;
   };
+  // each block keeps its violation of the lowest i (the cell order is not the index order)
   using First = StepCheckScratch::First;
   const First first = reduce_blocks(
       n, First{},
       [&](std::size_t begin, std::size_t end, First& part) {
-        for (std::size_t i = begin; i < end && !part.found; ++i)
-          if (len[i] != 0.0 && !isolated(i)) part.found = first_partner(i, part.hit);
+        for (std::size_t q = begin; q < end; ++q) {
+          const std::size_t i = order[q];
+          if (len[q] == 0.0 || (part.found && part.hit.i < i) || isolated(i, q)) continue;
+          PairViolation hit;
+          if (first_partner(i, q, hit)) part = {true, hit};
+        }
       },
       [](First& acc, const First& part) {
-        if (!acc.found && part.found) acc = part;
+        if (part.found && (!acc.found || part.hit.i < acc.hit.i)) acc = part;
       },
       scratch.first_partials);
   if (first.found) out = first.hit;

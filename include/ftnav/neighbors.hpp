@@ -50,6 +50,13 @@ class UniformGrid {
 
   std::size_t size() const { return na_ + fixed_.index.size(); }
 
+  /// The points of a (indices [0, na)) in cell order: row by row of cells, so that points
+  /// listed next to each other lie close in space. A loop over agents that queries the grid
+  /// runs faster in this order than in index order (its cells and their coordinates stay in
+  /// cache from one agent to the next: 3-4x at 10^6 random agents); when what each index
+  /// computes does not depend on the order, the bits are the same.
+  std::span<const std::uint32_t> order() const { return kinetic_.index; }
+
   /// Bytes of the arrays the grid holds (their capacities).
   std::size_t memory_bytes() const;
 
@@ -66,6 +73,15 @@ class UniformGrid {
   /// radius^2, in no particular order. p has dim coordinates.
   template <class F>
   void for_each_within(const double* p, double radius, F&& f) const;
+
+  /// The same search, f(index, squared distance, slot) with the point's slot in its own set's
+  /// cell order, so that a caller can keep per-point data in that order and read it where the
+  /// grid reads (a in order(), b in its own order; coordinates(set) holds them).
+  template <class F>
+  void for_each_within_slot(const double* p, double radius, F&& f) const;
+
+  /// The coordinates of set a (kinetic = true) or b in their slot order: slot s at [s * dim].
+  std::span<const double> coordinates(bool kinetic) const { return kinetic ? kinetic_.coord : fixed_.coord; }
 
  private:
   /// One point set in cells: a counting sort of its points by cell, the coordinates copied in
@@ -159,15 +175,20 @@ void UniformGrid::Layer::for_each_within(const double* p, double radius, std::si
       const std::size_t first = flat_cell(c), last = first + static_cast<std::size_t>(hi_c[0] - lo_c[0]);
       for (std::uint32_t s = cell_start[first]; s < cell_start[last + 1]; ++s) {
         const double d2 = dist2(p, s);
-        if (d2 <= r2) f(static_cast<std::size_t>(index[s]) + offset, d2);
+        if (d2 <= r2) f(static_cast<std::size_t>(index[s]) + offset, d2, static_cast<std::size_t>(s));
       }
     }
 }
 
 template <class F>
-void UniformGrid::for_each_within(const double* p, double radius, F&& f) const {
+void UniformGrid::for_each_within_slot(const double* p, double radius, F&& f) const {
   kinetic_.for_each_within(p, radius, 0, f);
   fixed_.for_each_within(p, radius, na_, f);
+}
+
+template <class F>
+void UniformGrid::for_each_within(const double* p, double radius, F&& f) const {
+  for_each_within_slot(p, radius, [&](std::size_t j, double d2, std::size_t) { f(j, d2); });
 }
 
 }  // namespace ftnav

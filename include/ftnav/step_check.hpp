@@ -18,7 +18,8 @@ double closest_approach(const double* p, const double* w, int dim);
 
 /// The first pair (kinetic i, any j) that, moving in straight lines from x to x_new, comes
 /// closer than d_c at some instant of the step (or, if already closer at its start, gets
-/// closer still). `grid` indexes x (kinetic) and the static agents. Returns false if none.
+/// closer still). `grid` indexes x (kinetic) and the static agents (its copies of them are
+/// read). Returns false if none.
 struct PairViolation {
   std::size_t i = 0, j = 0;
   double distance = 0.0;  ///< closest approach [m]
@@ -28,7 +29,7 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
 
 /// Reused storage of find_step_violation (no allocation once it has seen the largest N).
 struct StepCheckScratch {
-  std::vector<double> length;            ///< (N) ||x_new_i - x_i|| [m]
+  std::vector<double> length;            ///< (N) ||x_new_i - x_i|| [m], in the grid's order()
   std::vector<double> longest_partials;  ///< per block of agents: the longest length [m]
   struct First {
     bool found = false;
