@@ -97,6 +97,12 @@ void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
   });
   cell_start.assign(total + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cell_start[point_cell[i] + 1];
+  sparse = false;
+  if (n >= kSparseMin) {
+    std::size_t occupied = 0;
+    for (std::size_t c = 0; c < total; ++c) occupied += cell_start[c + 1] != 0;
+    if (occupied * kCrowded <= n) return build_sparse(points, bl, bh, occupied);
+  }
   for (std::size_t c = 0; c < total; ++c) cell_start[c + 1] += cell_start[c];
   index.resize(n);
   coord.resize(n * dim);
@@ -115,10 +121,105 @@ void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
   });
 }
 
+void UniformGrid::Layer::build_sparse(std::span<const double> points, const double* bl, const double* bh,
+                                      std::size_t occupied) {
+  const std::size_t n = points.size() / dim;
+  auto point_in = [&](std::size_t i) { return &points[i * dim]; };
+  sparse = true;
+  // the set's dimension as the cells see it (1: a ring, 2: a blob or a sphere's shell): from
+  // how many cells it occupies at edge h and at 2h (x 2^d_eff cells at half the edge)
+  std::int64_t coarse_cells[3] = {1, 1, 1};
+  std::size_t coarse_total = 1;
+  for (int k = 0; k < dim; ++k) {
+    coarse_cells[k] = cells[k] / 2 + 1;
+    coarse_total *= static_cast<std::size_t>(coarse_cells[k]);
+  }
+  coarse.assign(coarse_total, 0);
+  std::size_t coarse_occupied = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t flat = 0;
+    for (int k = dim - 1; k >= 0; --k)
+      flat = flat * static_cast<std::size_t>(coarse_cells[k]) + static_cast<std::size_t>(cell_of(point_in(i)[k], k) / 2);
+    coarse_occupied += coarse[flat] == 0;
+    coarse[flat] = 1;
+  }
+  const double d_eff = std::clamp(std::log2(static_cast<double>(occupied) / static_cast<double>(coarse_occupied)),
+                                  1.0, static_cast<double>(dim));
+  // about four points per occupied cell (occupancy n / occupied scales as h^d_eff): finer
+  // cells cost a row lookup each, coarser ones points scanned for nothing; orca on circle-100000
+  // ran equally fast at four and eight, 20 % slower at two
+  h *= std::pow(4.0 * static_cast<double>(occupied) / static_cast<double>(n), 1.0 / d_eff);
+  // rows (c1, c2) at most 4 n + 64 and 2^31 cells along axis 0 (run_c0 is 32 bits)
+  auto size_cells = [&] {
+    std::size_t rows = 1;
+    for (int k = 0; k < 3; ++k) {
+      cells[k] = k < dim ? static_cast<std::int64_t>((bh[k] - bl[k]) / h) + 1 : 1;
+      if (k > 0) rows *= static_cast<std::size_t>(cells[k]);
+    }
+    return rows;
+  };
+  std::size_t rows = size_cells();
+  while (rows > 4 * n + 64 || rows >= (std::size_t{1} << 32) || cells[0] > (std::int64_t{1} << 31)) {
+    h *= 2.0;
+    rows = size_cells();
+  }
+
+  // counting sort by row (in index order), then each row's slots sorted by (c0, index)
+  point_key.resize(n);
+  parallel_for(n, [&](std::size_t i) {
+    std::int64_t c[3] = {0, 0, 0};
+    for (int k = 0; k < dim; ++k) c[k] = cell_of(point_in(i)[k], k);
+    point_key[i] = (static_cast<std::uint64_t>(row_of(c)) << 32) | static_cast<std::uint64_t>(c[0]);
+  });
+  cell_start.assign(rows + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++cell_start[(point_key[i] >> 32) + 1];
+  for (std::size_t r = 0; r < rows; ++r) cell_start[r + 1] += cell_start[r];
+  slot_key.resize(n);
+  index.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t s = cell_start[point_key[i] >> 32]++;
+    slot_key[s] = ((point_key[i] & 0xffffffffu) << 32) | static_cast<std::uint64_t>(i);
+  }
+  for (std::size_t r = rows; r > 0; --r) cell_start[r] = cell_start[r - 1];
+  cell_start[0] = 0;
+  // occupied cells of each row, counted into row_run[r + 1]
+  row_run.assign(rows + 1, 0);
+  parallel_for(rows, [&](std::size_t r) {
+    std::uint64_t* first = slot_key.data() + cell_start[r];
+    std::uint64_t* last = slot_key.data() + cell_start[r + 1];
+    std::sort(first, last);  // keys are distinct: the order is unique
+    std::uint32_t count = 0;
+    for (const std::uint64_t* k = first; k < last; ++k) count += k == first || (*k >> 32) != (k[-1] >> 32);
+    row_run[r + 1] = count;
+  });
+  for (std::size_t r = 0; r < rows; ++r) row_run[r + 1] += row_run[r];
+  run_c0.resize(row_run[rows]);
+  run_start.resize(row_run[rows] + 1);
+  run_start[row_run[rows]] = static_cast<std::uint32_t>(n);
+  parallel_for(rows, [&](std::size_t r) {
+    std::uint32_t run = row_run[r];
+    for (std::uint32_t s = cell_start[r]; s < cell_start[r + 1]; ++s) {
+      const std::uint32_t c0 = static_cast<std::uint32_t>(slot_key[s] >> 32);
+      if (s == cell_start[r] || c0 != static_cast<std::uint32_t>(slot_key[s - 1] >> 32)) {
+        run_c0[run] = c0;
+        run_start[run] = s;
+        ++run;
+      }
+    }
+  });
+  coord.resize(n * dim);
+  parallel_for(n, [&](std::size_t s) {
+    const std::size_t i = static_cast<std::size_t>(slot_key[s] & 0xffffffffu);
+    index[s] = static_cast<std::uint32_t>(i);
+    slot_of[i] = static_cast<std::uint32_t>(s);
+    for (int k = 0; k < dim; ++k) coord[s * dim + k] = point_in(i)[k];
+  });
+}
+
 std::size_t UniformGrid::Layer::memory_bytes() const {
-  return cell_start.capacity() * sizeof(std::uint32_t) + index.capacity() * sizeof(std::uint32_t) +
-         coord.capacity() * sizeof(double) + slot_of.capacity() * sizeof(std::uint32_t) +
-         box_partials.capacity() * sizeof(Box);
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(cell_start) + b(row_run) + b(run_c0) + b(run_start) + b(point_key) + b(slot_key) + b(coarse) + b(index) +
+         b(coord) + b(slot_of) + b(box_partials);
 }
 
 void UniformGrid::Layer::ring_search(const double* p, std::size_t self, std::size_t offset, double& best_d2,
@@ -134,6 +235,12 @@ void UniformGrid::Layer::ring_search(const double* p, std::size_t self, std::siz
     // tie beyond it is never missed
     const double bound = (static_cast<double>(ring) - 1.0 - 1e-6) * h;
     if (bound > 0.0 && best_d2 < bound * bound) break;
+    // a sparse layer has fine cells: a point far from the rest would ask for many rings of
+    // (empty) rows; past a few the whole layer is scanned (points seen twice change nothing)
+    if (sparse && ring > kMaxSparseRing) {
+      scan_slots(0, static_cast<std::uint32_t>(index.size()), p, self, offset, best_d2, best_i);
+      break;
+    }
     // visit the cells at Chebyshev distance exactly `ring` from home
     std::int64_t c[3] = {0, 0, 0}, lo_c[3] = {0, 0, 0}, hi_c[3] = {0, 0, 0};
     for (int k = 0; k < dim; ++k) {
@@ -143,16 +250,19 @@ void UniformGrid::Layer::ring_search(const double* p, std::size_t self, std::siz
     for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
       for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1]) {
         const bool edge_yz = (dim == 3 && std::abs(c[2] - home[2]) == ring) || std::abs(c[1] - home[1]) == ring;
-        c[0] = 0;
-        const std::size_t row = flat_cell(c);
+        const std::size_t row = row_of(c);
+        auto scan = [&](std::int64_t a, std::int64_t b) {
+          std::uint32_t s0 = 0, s1 = 0;
+          row_slots(row, a, b, s0, s1);
+          scan_slots(s0, s1, p, self, offset, best_d2, best_i);
+        };
         if (edge_yz) {  // the whole row is on the shell: one run of slots
-          scan_cells(row + lo_c[0], row + hi_c[0], p, self, offset, best_d2, best_i);
+          scan(lo_c[0], hi_c[0]);
           continue;
         }
         // inside the shell only the cells with |c0 - home0| == ring are on it
-        if (home[0] - ring >= 0) scan_cells(row + home[0] - ring, row + home[0] - ring, p, self, offset, best_d2, best_i);
-        if (ring > 0 && home[0] + ring < cells[0])
-          scan_cells(row + home[0] + ring, row + home[0] + ring, p, self, offset, best_d2, best_i);
+        if (home[0] - ring >= 0) scan(home[0] - ring, home[0] - ring);
+        if (ring > 0 && home[0] + ring < cells[0]) scan(home[0] + ring, home[0] + ring);
       }
   }
 }
@@ -169,8 +279,9 @@ void UniformGrid::Layer::box_search(const double* p, double r, std::size_t self,
   std::int64_t c[3] = {lo_c[0], 0, 0};
   for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
     for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1]) {
-      const std::size_t first = flat_cell(c);
-      scan_cells(first, first + static_cast<std::size_t>(hi_c[0] - lo_c[0]), p, self, offset, best_d2, best_i);
+      std::uint32_t s0 = 0, s1 = 0;
+      row_slots(row_of(c), lo_c[0], hi_c[0], s0, s1);
+      scan_slots(s0, s1, p, self, offset, best_d2, best_i);
     }
 }
 

@@ -7,9 +7,10 @@
 // R = 98) once per run. It copies the coordinates in cell order (the caller's arrays are not
 // kept), so a built grid stays valid when the caller's arrays change. Queries are const and
 // may run concurrently; build() and update() may not run concurrently with anything. A layer
-// is a counting sort, O(n + cells) with about one cell per point, its per-point loops split
-// over the calling thread's OpenMP threads; the layout is the same for any thread count. It
-// allocates only when the point count grows.
+// is a counting sort, O(n + cells) with about one cell per point (a sparse layer, for points
+// crowded on a ring or in clusters, adds a sort of each row of cells), its per-point loops
+// split over the calling thread's OpenMP threads; the layout is the same for any thread
+// count. It allocates only when the point count (or the number of cells) grows.
 //
 // Ties are broken by the lowest index (MATH.md item 5), so results never depend on the grid
 // layout or the order of a search: the brute-force reference gives the same answer bit for bit.
@@ -83,15 +84,39 @@ class UniformGrid {
   /// The coordinates of set a (kinetic = true) or b in their slot order: slot s at [s * dim].
   std::span<const double> coordinates(bool kinetic) const { return kinetic ? kinetic_.coord : fixed_.coord; }
 
+  /// Whether set a (kinetic = true) or b is indexed in a sparse layer (crowded points: a ring,
+  /// a fence, clusters; see Layer). The answers are the same either way.
+  bool sparse(bool kinetic) const { return kinetic ? kinetic_.sparse : fixed_.sparse; }
+
  private:
   /// One point set in cells: a counting sort of its points by cell, the coordinates copied in
   /// cell order. Indices are the set's own, [0, n).
+  ///
+  /// Dense: every cell of the bounding box has its entry, the edge chosen for about one point
+  /// per cell. Points crowded into a few of those cells (agents on a ring, a fence, clusters:
+  /// at least kCrowded per occupied cell) make a sparse layer instead: a finer edge, for about
+  /// four points per occupied cell, and only the occupied cells stored, row by row (a row: the
+  /// cells along axis 0 at one (c1, c2)). Both list the cells of a row consecutively, so a row
+  /// of cells is one run of slots either way, and both enumerate the same cells in the same
+  /// order for the same edge.
   struct Layer {
+    static constexpr std::size_t kCrowded = 8;     ///< points per occupied cell that make a layer sparse
+    static constexpr std::size_t kSparseMin = 256;  ///< fewer points stay dense
+    static constexpr std::int64_t kMaxSparseRing = 32;  ///< rings searched before a full scan
+
     int dim = 2;
     double h = 1.0;                          ///< cell edge [m]
     double lo[3] = {0, 0, 0};                ///< lower corner [m]
     std::int64_t cells[3] = {1, 1, 1};       ///< cells per axis
-    std::vector<std::uint32_t> cell_start;   ///< (cells + 1) first slot of each cell
+    bool sparse = false;                     ///< only the occupied cells are stored
+    std::vector<std::uint32_t> cell_start;   ///< dense: (cells + 1) first slot of each cell;
+                                             ///< sparse: (rows + 1) first slot of each row
+    std::vector<std::uint32_t> row_run;      ///< sparse: (rows + 1) first occupied cell of each row
+    std::vector<std::uint32_t> run_c0;       ///< sparse: (occupied) axis-0 cell, ascending in a row
+    std::vector<std::uint32_t> run_start;    ///< sparse: (occupied + 1) first slot of each
+    std::vector<std::uint64_t> point_key;    ///< sparse, build scratch: (n) row << 32 | c0 by point
+    std::vector<std::uint64_t> slot_key;     ///< sparse, build scratch: (n) c0 << 32 | index by slot
+    std::vector<std::uint8_t> coarse;        ///< build scratch: cells of edge 2h that hold a point
     std::vector<std::uint32_t> index;        ///< (n) point index in each slot, by cell
     std::vector<double> coord;               ///< (n x dim) coordinates in slot order
     std::vector<std::uint32_t> slot_of;      ///< (n) slot of each point (during build: its cell)
@@ -101,6 +126,9 @@ class UniformGrid {
     std::vector<Box> box_partials;           ///< scratch: bounding box of each block of points
 
     void build(int dim, std::span<const double> points);
+    /// the sparse layout (see above) of the points, whose dense cells (edge h) were counted
+    /// into cell_start: `occupied` of them hold a point
+    void build_sparse(std::span<const double> points, const double* bl, const double* bh, std::size_t occupied);
     std::size_t memory_bytes() const;
     /// cell index along `axis` of coordinate c, clamped to the grid (NaN: 0)
     std::int64_t cell_of(double c, int axis) const {
@@ -110,6 +138,28 @@ class UniformGrid {
     }
     std::size_t flat_cell(const std::int64_t* c) const {
       return static_cast<std::size_t>((c[2] * cells[1] + c[1]) * cells[0] + c[0]);
+    }
+    std::size_t row_of(const std::int64_t* c) const { return static_cast<std::size_t>(c[2] * cells[1] + c[1]); }
+    /// the slots [s0, s1) of the cells a..b along axis 0 of row `row` (one run of slots)
+    void row_slots(std::size_t row, std::int64_t a, std::int64_t b, std::uint32_t& s0, std::uint32_t& s1) const {
+      if (!sparse) {
+        const std::size_t first = row * static_cast<std::size_t>(cells[0]) + static_cast<std::size_t>(a);
+        s0 = cell_start[first];
+        s1 = cell_start[first + static_cast<std::size_t>(b - a) + 1];
+        return;
+      }
+      const std::uint32_t* begin = run_c0.data() + row_run[row];
+      const std::uint32_t* end = run_c0.data() + row_run[row + 1];
+      const std::uint32_t* r = begin;
+      if (end - begin > 16) {
+        r = std::lower_bound(begin, end, static_cast<std::uint32_t>(a));
+      } else {
+        while (r < end && *r < a) ++r;
+      }
+      const std::uint32_t* q = r;
+      while (q < end && *q <= b) ++q;
+      s0 = run_start[static_cast<std::size_t>(r - run_c0.data())];
+      s1 = run_start[static_cast<std::size_t>(q - run_c0.data())];
     }
     const double* point(std::size_t i) const { return &coord[static_cast<std::size_t>(slot_of[i]) * dim]; }
     /// squared distance from p to the point in `slot`, summed in axis order (as the
@@ -123,13 +173,12 @@ class UniformGrid {
       }
       return s;
     }
-    /// Offers every point in the cells [first, last] of one row (consecutive cells along
-    /// axis 0 hold consecutive slots) except local index `self` to the running nearest
-    /// (best_d2, best_i), best_i a global index (local + offset): closer by (squared distance,
-    /// index), so ties go to the lowest index.
-    void scan_cells(std::size_t first, std::size_t last, const double* p, std::size_t self, std::size_t offset,
+    /// Offers every point in the slots [s0, s1) (the cells a..b of a row: row_slots) except
+    /// local index `self` to the running nearest (best_d2, best_i), best_i a global index
+    /// (local + offset): closer by (squared distance, index), so ties go to the lowest index.
+    void scan_slots(std::uint32_t s0, std::uint32_t s1, const double* p, std::size_t self, std::size_t offset,
                     double& best_d2, std::size_t& best_i) const {
-      for (std::uint32_t s = cell_start[first]; s < cell_start[last + 1]; ++s) {
+      for (std::uint32_t s = s0; s < s1; ++s) {
         const std::size_t i = index[s];
         const double d2 = dist2(p, s);
         if (i != self && detail::closer(d2, i + offset, best_d2, best_i)) {
@@ -172,8 +221,9 @@ void UniformGrid::Layer::for_each_within(const double* p, double radius, std::si
   std::int64_t c[3] = {lo_c[0], 0, 0};
   for (c[2] = lo_c[2]; c[2] <= hi_c[2]; ++c[2])
     for (c[1] = lo_c[1]; c[1] <= hi_c[1]; ++c[1]) {
-      const std::size_t first = flat_cell(c), last = first + static_cast<std::size_t>(hi_c[0] - lo_c[0]);
-      for (std::uint32_t s = cell_start[first]; s < cell_start[last + 1]; ++s) {
+      std::uint32_t s0 = 0, s1 = 0;
+      row_slots(row_of(c), lo_c[0], hi_c[0], s0, s1);
+      for (std::uint32_t s = s0; s < s1; ++s) {
         const double d2 = dist2(p, s);
         if (d2 <= r2) f(static_cast<std::size_t>(index[s]) + offset, d2, static_cast<std::size_t>(s));
       }
