@@ -98,7 +98,7 @@ void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
   cell_start.assign(total + 1, 0);
   for (std::size_t i = 0; i < n; ++i) ++cell_start[point_cell[i] + 1];
   sparse = false;
-  if (n >= kSparseMin) {
+  if (allow_sparse && n >= kSparseMin) {
     std::size_t occupied = 0;
     for (std::size_t c = 0; c < total; ++c) occupied += cell_start[c + 1] != 0;
     if (occupied * kCrowded <= n) return build_sparse(points, bl, bh, occupied);
@@ -165,20 +165,22 @@ void UniformGrid::Layer::build_sparse(std::span<const double> points, const doub
   }
 
   // counting sort by row (in index order), then each row's slots sorted by (c0, index)
-  point_key.resize(n);
+  // slot_of holds the row of each point until the slots are known
+  std::vector<std::uint32_t>& point_row = slot_of;
   parallel_for(n, [&](std::size_t i) {
     std::int64_t c[3] = {0, 0, 0};
     for (int k = 0; k < dim; ++k) c[k] = cell_of(point_in(i)[k], k);
-    point_key[i] = (static_cast<std::uint64_t>(row_of(c)) << 32) | static_cast<std::uint64_t>(c[0]);
+    point_row[i] = static_cast<std::uint32_t>(row_of(c));
   });
   cell_start.assign(rows + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start[(point_key[i] >> 32) + 1];
+  for (std::size_t i = 0; i < n; ++i) ++cell_start[point_row[i] + 1];
   for (std::size_t r = 0; r < rows; ++r) cell_start[r + 1] += cell_start[r];
   slot_key.resize(n);
   index.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t s = cell_start[point_key[i] >> 32]++;
-    slot_key[s] = ((point_key[i] & 0xffffffffu) << 32) | static_cast<std::uint64_t>(i);
+    const std::uint32_t s = cell_start[point_row[i]]++;
+    const auto c0 = static_cast<std::uint64_t>(cell_of(point_in(i)[0], 0));
+    slot_key[s] = (c0 << 32) | static_cast<std::uint64_t>(i);
   }
   for (std::size_t r = rows; r > 0; --r) cell_start[r] = cell_start[r - 1];
   cell_start[0] = 0;
@@ -218,7 +220,7 @@ void UniformGrid::Layer::build_sparse(std::span<const double> points, const doub
 
 std::size_t UniformGrid::Layer::memory_bytes() const {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
-  return b(cell_start) + b(row_run) + b(run_c0) + b(run_start) + b(point_key) + b(slot_key) + b(coarse) + b(index) +
+  return b(cell_start) + b(row_run) + b(run_c0) + b(run_start) + b(slot_key) + b(coarse) + b(index) +
          b(coord) + b(slot_of) + b(box_partials);
 }
 
@@ -288,6 +290,10 @@ void UniformGrid::Layer::box_search(const double* p, double r, std::size_t self,
 void UniformGrid::build(int dim, std::span<const double> a, std::span<const double> b) {
   if (dim != 2 && dim != 3) throw std::invalid_argument("UniformGrid: dimension must be 2 or 3");
   dim_ = dim;
+  // the static set stays dense: every kinetic agent queries it, most of them far from it (a
+  // fence round a crowd), and a sparse layer's fine cells would make those queries walk many
+  // empty rows (lbf on 3D random-10000 ran 1.5x slower with a sparse fence)
+  fixed_.allow_sparse = false;
   fixed_.build(dim, b);
   update(a);
 }

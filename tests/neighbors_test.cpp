@@ -168,7 +168,7 @@ TEST_P(CrowdedGridVsBruteForce, SparseLayerAnswersAsTheBruteForce) {
     UniformGrid grid;
     grid.build(dim, a, b);
     ASSERT_TRUE(grid.sparse(true)) << "seed " << seed;
-    ASSERT_TRUE(grid.sparse(false)) << "seed " << seed;
+    ASSERT_FALSE(grid.sparse(false)) << "seed " << seed;  // the static set stays dense
     Random pick(seed);
     for (std::size_t i = 0; i < n; i += 3) {
       const Nearest r = nearest_brute_force(dim, a, b, i);

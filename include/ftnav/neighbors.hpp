@@ -85,7 +85,8 @@ class UniformGrid {
   std::span<const double> coordinates(bool kinetic) const { return kinetic ? kinetic_.coord : fixed_.coord; }
 
   /// Whether set a (kinetic = true) or b is indexed in a sparse layer (crowded points: a ring,
-  /// a fence, clusters; see Layer). The answers are the same either way.
+  /// clusters; see Layer). Only a may be: b stays dense (build()). The answers are the same
+  /// either way.
   bool sparse(bool kinetic) const { return kinetic ? kinetic_.sparse : fixed_.sparse; }
 
  private:
@@ -93,12 +94,12 @@ class UniformGrid {
   /// cell order. Indices are the set's own, [0, n).
   ///
   /// Dense: every cell of the bounding box has its entry, the edge chosen for about one point
-  /// per cell. Points crowded into a few of those cells (agents on a ring, a fence, clusters:
-  /// at least kCrowded per occupied cell) make a sparse layer instead: a finer edge, for about
-  /// four points per occupied cell, and only the occupied cells stored, row by row (a row: the
-  /// cells along axis 0 at one (c1, c2)). Both list the cells of a row consecutively, so a row
-  /// of cells is one run of slots either way, and both enumerate the same cells in the same
-  /// order for the same edge.
+  /// per cell. Points crowded into a few of those cells (agents on a ring or in clusters: at
+  /// least kCrowded per occupied cell) make a sparse layer instead (the kinetic set only): a
+  /// finer edge, for about four points per occupied cell, and only the occupied cells stored,
+  /// row by row (a row: the cells along axis 0 at one (c1, c2)). Both list the cells of a row
+  /// consecutively, so a row of cells is one run of slots either way, and both enumerate the
+  /// same cells in the same order for the same edge.
   struct Layer {
     static constexpr std::size_t kCrowded = 8;     ///< points per occupied cell that make a layer sparse
     static constexpr std::size_t kSparseMin = 256;  ///< fewer points stay dense
@@ -108,13 +109,13 @@ class UniformGrid {
     double h = 1.0;                          ///< cell edge [m]
     double lo[3] = {0, 0, 0};                ///< lower corner [m]
     std::int64_t cells[3] = {1, 1, 1};       ///< cells per axis
+    bool allow_sparse = true;                ///< may be sparse (the kinetic set's layer)
     bool sparse = false;                     ///< only the occupied cells are stored
     std::vector<std::uint32_t> cell_start;   ///< dense: (cells + 1) first slot of each cell;
                                              ///< sparse: (rows + 1) first slot of each row
     std::vector<std::uint32_t> row_run;      ///< sparse: (rows + 1) first occupied cell of each row
     std::vector<std::uint32_t> run_c0;       ///< sparse: (occupied) axis-0 cell, ascending in a row
     std::vector<std::uint32_t> run_start;    ///< sparse: (occupied + 1) first slot of each
-    std::vector<std::uint64_t> point_key;    ///< sparse, build scratch: (n) row << 32 | c0 by point
     std::vector<std::uint64_t> slot_key;     ///< sparse, build scratch: (n) c0 << 32 | index by slot
     std::vector<std::uint8_t> coarse;        ///< build scratch: cells of edge 2h that hold a point
     std::vector<std::uint32_t> index;        ///< (n) point index in each slot, by cell
