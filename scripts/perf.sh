@@ -40,12 +40,14 @@ for r in rows:
         float(r["cpu_ns_per_agent_step"]), float(r["state_bytes_per_agent"]), r["note"]))
 table = "\n".join(lines)
 open("docs/performance/README-table.md", "w").write(table + "\n")
-readme = open("README.md").read()
 begin, end = "<!-- perf:begin -->", "<!-- perf:end -->"
-new, n = re.subn(re.escape(begin) + ".*?" + re.escape(end), begin + "\n" + table + "\n" + end, readme, flags=re.S)
-if n != 1:
-    raise SystemExit("README.md: the perf markers are missing")
-open("README.md.tmp", "w").write(new)
+for doc in ("README.md", "docs/performance.md"):
+    text = open(doc).read()
+    new, n = re.subn(re.escape(begin) + ".*?" + re.escape(end), begin + "\n" + table + "\n" + end, text, flags=re.S)
+    if n != 1:
+        raise SystemExit(doc + ": the perf markers are missing")
+    open(doc + ".tmp", "w").write(new)
 PY
 mv README.md.tmp README.md
-echo "perf: $out/bench.csv, README.md updated"
+mv docs/performance.md.tmp docs/performance.md
+echo "perf: $out/bench.csv, README.md and docs/performance.md updated"
