@@ -1,6 +1,7 @@
 // Threads do not change results (STYLE.md 3; Box2D's test_determinism.c): the final state of a
 // short run hashes to the same value for 1, 2 and 4 threads, for every controller that
-// `ftnav controllers` lists, in 2D (random-2000) and 3D (random-500 in the ball). Every
+// `ftnav controllers` lists, in 2D (random-2000), 3D (random-500 in the ball) and on a ring
+// (circle-3000, whose agents the grid indexes in a sparse layer, built in parallel). Every
 // per-agent array the run keeps is compared bit for bit, and so are the summary's counters.
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
+#include "ftnav/neighbors.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
 
@@ -84,11 +86,18 @@ Outcome run(const Scenario& scenario, const std::string& controller, int threads
   return o;
 }
 
-class SameForAnyThreadCount : public ::testing::TestWithParam<std::tuple<std::string, int>> {};
+class SameForAnyThreadCount : public ::testing::TestWithParam<std::tuple<std::string, std::string>> {};
 
 TEST_P(SameForAnyThreadCount, FinalStateHashesEqual) {
-  const auto& [controller, dimension] = GetParam();
-  const Scenario scenario = dimension == 2 ? scenario_for("random-2000", 2, 10) : scenario_for("random-500", 3, 10);
+  const auto& [controller, layout] = GetParam();
+  const Scenario scenario = layout == "2d"   ? scenario_for("random-2000", 2, 10)
+                            : layout == "3d" ? scenario_for("random-500", 3, 10)
+                                             : scenario_for("circle-3000", 2, 10);
+  if (layout == "ring") {  // the case is there for the sparse layer: check that it has one
+    UniformGrid grid;
+    grid.build(2, scenario.start, scenario.static_position);
+    ASSERT_TRUE(grid.sparse(true));
+  }
   const Outcome one = run(scenario, controller, 1);
   ASSERT_GT(one.steps, 0);
   ASSERT_NE(one.x, scenario.start) << "the agents did not move: nothing was compared";
@@ -116,9 +125,9 @@ std::vector<std::string> controller_names() {
 
 INSTANTIATE_TEST_SUITE_P(
     AllControllers, SameForAnyThreadCount,
-    ::testing::Combine(::testing::ValuesIn(controller_names()), ::testing::Values(2, 3)),
+    ::testing::Combine(::testing::ValuesIn(controller_names()), ::testing::Values("2d", "3d", "ring")),
     [](const auto& info) {
-      std::string n = std::get<0>(info.param) + "_" + std::to_string(std::get<1>(info.param)) + "d";
+      std::string n = std::get<0>(info.param) + "_" + std::get<1>(info.param);
       for (char& c : n)
         if (c == '-') c = '_';
       return n;
