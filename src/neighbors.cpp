@@ -21,7 +21,37 @@ inline double squared_distance(const double* p, const double* q, int dim) {
   return s;
 }
 
+// A counting sort of n points into buckets (cells, or rows of cells), O(n + buckets):
+// count_buckets leaves in start[b + 1] the number of points of bucket b; place_by_bucket then
+// makes start[b] the first slot of bucket b and index[slot] the point in it, each bucket
+// listing its points by increasing index (a serial pass: the same for any thread count).
+void count_buckets(std::span<const std::uint32_t> bucket, std::size_t buckets, std::vector<std::uint32_t>& start) {
+  start.assign(buckets + 1, 0);
+  for (const std::uint32_t b : bucket) ++start[b + 1];
+}
+
+void place_by_bucket(std::span<const std::uint32_t> bucket, std::vector<std::uint32_t>& start,
+                     std::vector<std::uint32_t>& index) {
+  const std::size_t buckets = start.size() - 1, n = bucket.size();
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  index.resize(n);
+  // start[b] serves as the next free slot of bucket b while filling
+  for (std::size_t i = 0; i < n; ++i) index[start[bucket[i]]++] = static_cast<std::uint32_t>(i);
+  // start[b] now holds the end of bucket b, i.e. the start of bucket b + 1: shift back
+  for (std::size_t b = buckets; b > 0; --b) start[b] = start[b - 1];
+  start[0] = 0;
+}
+
 }  // namespace
+
+void UniformGrid::Layer::copy_in_slot_order(std::span<const double> points) {
+  coord.resize(index.size() * dim);
+  parallel_for(index.size(), [&](std::size_t s) {
+    const std::size_t i = index[s];
+    slot_of[i] = static_cast<std::uint32_t>(s);
+    for (int k = 0; k < dim; ++k) coord[s * dim + k] = points[i * dim + k];
+  });
+}
 
 void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
   dim = dim_in;
@@ -84,10 +114,8 @@ void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
     }
   }
 
-  // counting sort of the points by cell, O(n + cells): the cell of each point (in parallel),
-  // the count of each cell, their running sum, then every point into its slot in index order
-  // (so a cell lists its points by increasing index whatever the thread count)
-  // slot_of holds the cell of each point until the slots are known
+  // counting sort of the points by cell: the cell of each point (in parallel; slot_of holds
+  // it until the slots are known), then count_buckets / place_by_bucket
   std::vector<std::uint32_t>& point_cell = slot_of;
   point_cell.resize(n);
   parallel_for(n, [&](std::size_t i) {
@@ -95,30 +123,15 @@ void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
     for (int k = 0; k < dim; ++k) c[k] = cell_of(point_in(i)[k], k);
     point_cell[i] = static_cast<std::uint32_t>(flat_cell(c));
   });
-  cell_start.assign(total + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start[point_cell[i] + 1];
+  count_buckets(point_cell, total, cell_start);
   sparse = false;
   if (allow_sparse && n >= kSparseMin) {
     std::size_t occupied = 0;
     for (std::size_t c = 0; c < total; ++c) occupied += cell_start[c + 1] != 0;
     if (occupied * kCrowded <= n) return build_sparse(points, bl, bh, occupied);
   }
-  for (std::size_t c = 0; c < total; ++c) cell_start[c + 1] += cell_start[c];
-  index.resize(n);
-  coord.resize(n * dim);
-  // cell_start[c + 1] serves as the next free slot of cell c while filling (then restored)
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t s = cell_start[point_cell[i]]++;
-    index[s] = static_cast<std::uint32_t>(i);
-  }
-  // cell_start[c] now holds the end of cell c, i.e. the start of cell c + 1: shift back
-  for (std::size_t c = total; c > 0; --c) cell_start[c] = cell_start[c - 1];
-  cell_start[0] = 0;
-  parallel_for(n, [&](std::size_t s) {
-    const std::size_t i = index[s];
-    slot_of[i] = static_cast<std::uint32_t>(s);
-    for (int k = 0; k < dim; ++k) coord[s * dim + k] = point_in(i)[k];
-  });
+  place_by_bucket(point_cell, cell_start, index);
+  copy_in_slot_order(points);
 }
 
 void UniformGrid::Layer::build_sparse(std::span<const double> points, const double* bl, const double* bh,
@@ -164,26 +177,21 @@ void UniformGrid::Layer::build_sparse(std::span<const double> points, const doub
     rows = size_cells();
   }
 
-  // counting sort by row (in index order), then each row's slots sorted by (c0, index)
-  // slot_of holds the row of each point until the slots are known
+  // counting sort by row (slot_of holds each point's row until the slots are known), then
+  // each row's slots sorted by (c0, index)
   std::vector<std::uint32_t>& point_row = slot_of;
   parallel_for(n, [&](std::size_t i) {
     std::int64_t c[3] = {0, 0, 0};
     for (int k = 0; k < dim; ++k) c[k] = cell_of(point_in(i)[k], k);
     point_row[i] = static_cast<std::uint32_t>(row_of(c));
   });
-  cell_start.assign(rows + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) ++cell_start[point_row[i] + 1];
-  for (std::size_t r = 0; r < rows; ++r) cell_start[r + 1] += cell_start[r];
+  count_buckets(point_row, rows, cell_start);
+  place_by_bucket(point_row, cell_start, index);
   slot_key.resize(n);
-  index.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t s = cell_start[point_row[i]]++;
-    const auto c0 = static_cast<std::uint64_t>(cell_of(point_in(i)[0], 0));
-    slot_key[s] = (c0 << 32) | static_cast<std::uint64_t>(i);
-  }
-  for (std::size_t r = rows; r > 0; --r) cell_start[r] = cell_start[r - 1];
-  cell_start[0] = 0;
+  parallel_for(n, [&](std::size_t s) {
+    const auto c0 = static_cast<std::uint64_t>(cell_of(point_in(index[s])[0], 0));
+    slot_key[s] = (c0 << 32) | static_cast<std::uint64_t>(index[s]);
+  });
   // occupied cells of each row, counted into row_run[r + 1]
   row_run.assign(rows + 1, 0);
   parallel_for(rows, [&](std::size_t r) {
@@ -191,7 +199,10 @@ void UniformGrid::Layer::build_sparse(std::span<const double> points, const doub
     std::uint64_t* last = slot_key.data() + cell_start[r + 1];
     std::sort(first, last);  // keys are distinct: the order is unique
     std::uint32_t count = 0;
-    for (const std::uint64_t* k = first; k < last; ++k) count += k == first || (*k >> 32) != (k[-1] >> 32);
+    for (std::uint64_t* k = first; k < last; ++k) {
+      count += k == first || (*k >> 32) != (k[-1] >> 32);
+      index[static_cast<std::size_t>(k - slot_key.data())] = static_cast<std::uint32_t>(*k & 0xffffffffu);
+    }
     row_run[r + 1] = count;
   });
   for (std::size_t r = 0; r < rows; ++r) row_run[r + 1] += row_run[r];
@@ -209,13 +220,7 @@ void UniformGrid::Layer::build_sparse(std::span<const double> points, const doub
       }
     }
   });
-  coord.resize(n * dim);
-  parallel_for(n, [&](std::size_t s) {
-    const std::size_t i = static_cast<std::size_t>(slot_key[s] & 0xffffffffu);
-    index[s] = static_cast<std::uint32_t>(i);
-    slot_of[i] = static_cast<std::uint32_t>(s);
-    for (int k = 0; k < dim; ++k) coord[s * dim + k] = point_in(i)[k];
-  });
+  copy_in_slot_order(points);
 }
 
 std::size_t UniformGrid::Layer::memory_bytes() const {
@@ -292,7 +297,7 @@ void UniformGrid::build(int dim, std::span<const double> a, std::span<const doub
   dim_ = dim;
   // the static set stays dense: every kinetic agent queries it, most of them far from it (a
   // fence round a crowd), and a sparse layer's fine cells would make those queries walk many
-  // empty rows (lbf on 3D random-10000 ran 1.5x slower with a sparse fence)
+  // empty rows (lbf on 3D random-10000 ran 2.6x slower with a sparse fence)
   fixed_.allow_sparse = false;
   fixed_.build(dim, b);
   update(a);

@@ -54,8 +54,9 @@ class UniformGrid {
   /// The points of a (indices [0, na)) in cell order: row by row of cells, so that points
   /// listed next to each other lie close in space. A loop over agents that queries the grid
   /// runs faster in this order than in index order (its cells and their coordinates stay in
-  /// cache from one agent to the next: 3-4x at 10^6 random agents); when what each index
-  /// computes does not depend on the order, the bits are the same.
+  /// cache from one agent to the next: with the nearest stage in this order an lbf step on
+  /// random-1000000 took 15 % less, docs/performance.md); when what each index computes does
+  /// not depend on the order, the bits are the same.
   std::span<const std::uint32_t> order() const { return kinetic_.index; }
 
   /// Bytes of the arrays the grid holds (their capacities).
@@ -120,7 +121,7 @@ class UniformGrid {
     std::vector<std::uint8_t> coarse;        ///< build scratch: cells of edge 2h that hold a point
     std::vector<std::uint32_t> index;        ///< (n) point index in each slot, by cell
     std::vector<double> coord;               ///< (n x dim) coordinates in slot order
-    std::vector<std::uint32_t> slot_of;      ///< (n) slot of each point (during build: its cell)
+    std::vector<std::uint32_t> slot_of;      ///< (n) slot of each point (during build: its cell or row)
     struct Box {
       double lo[3], hi[3];  ///< [m]
     };
@@ -130,6 +131,8 @@ class UniformGrid {
     /// the sparse layout (see above) of the points, whose dense cells (edge h) were counted
     /// into cell_start: `occupied` of them hold a point
     void build_sparse(std::span<const double> points, const double* bl, const double* bh, std::size_t occupied);
+    /// coord and slot_of from index (the points' slots)
+    void copy_in_slot_order(std::span<const double> points);
     std::size_t memory_bytes() const;
     /// cell index along `axis` of coordinate c, clamped to the grid (NaN: 0)
     std::int64_t cell_of(double c, int axis) const {
