@@ -30,3 +30,11 @@ add_test(NAME installed_package_downstream
 # label "packaging": the asan preset skips it (an instrumented libftnav.a does not link into the
 # uninstrumented downstream project; docs/reliability.md)
 set_tests_properties(installed_package_downstream PROPERTIES TIMEOUT 300 LABELS packaging)
+
+# the golden test: fingerprints of a fixed set of runs (tests/golden/golden.py; after an
+# intended change of results: /usr/bin/python3 tests/golden/golden.py build/release/apps/ftnav --update)
+find_program(FTNAV_GOLDEN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(FTNAV_GOLDEN_PYTHON AND TARGET ftnav)
+  add_test(NAME golden COMMAND ${FTNAV_GOLDEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py $<TARGET_FILE:ftnav>)
+  set_tests_properties(golden PROPERTIES TIMEOUT 300)
+endif()
