@@ -7,8 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "ftnav/builtin.hpp"
-#include "ftnav/controller.hpp"
+#include "ftnav/model.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
 
@@ -17,11 +16,11 @@ namespace {
 void step(benchmark::State& bs, const std::string& controller, const std::string& family, int dim) {
   const long n = bs.range(0);
   const int threads = static_cast<int>(bs.range(1));
-  nlohmann::json doc = *ftnav::builtin_document(family + "-" + std::to_string(n));
-  doc["dimension"] = dim;
-  doc["t_end"] = 1e6;  // never stops on time during a benchmark
-  const ftnav::Scenario scenario = ftnav::scenario_from_json(doc, family);
-  ftnav::Simulation sim(scenario, ftnav::make_controller(controller, scenario));
+  ftnav::Overrides o;
+  o.settings = {"dimension=" + std::to_string(dim)};
+  o.t_end = 1e6;  // never stops on time during a benchmark
+  const ftnav::Scenario scenario = ftnav::resolve_scenario(family + "-" + std::to_string(n), o);
+  ftnav::Simulation sim(scenario, controller);
   sim.set_threads(threads);
   for (int k = 0; k < 3; ++k) sim.step();  // warm-up: first touch, thread start-up
   for (auto _ : bs) {

@@ -3,7 +3,7 @@
 # Inputs: OUT (the .cpp to write), FILES (json files separated by '|').
 string(REPLACE "|" ";" FILES "${FILES}")
 set(body "// Generated from scenarios/*.json by cmake/embed_scenarios.cmake. Do not edit.\n")
-string(APPEND body "#include \"ftnav/builtin.hpp\"\n\nnamespace ftnav::detail {\n")
+string(APPEND body "#include \"embedded.hpp\"\n\nnamespace ftnav::detail {\n")
 string(APPEND body "const std::vector<EmbeddedScenario>& embedded_scenarios() {\n")
 string(APPEND body "  static const std::vector<EmbeddedScenario> all = {\n")
 foreach(f IN LISTS FILES)

@@ -26,6 +26,7 @@ message(STATUS "ftnav: Python module _ftnav for ${Python3_EXECUTABLE} (${Python3
 
 pybind11_add_module(_ftnav MODULE src/module.cpp)
 target_link_libraries(_ftnav PRIVATE ftnav::ftnav)
+target_include_directories(_ftnav PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the grid, for nearest()
 target_compile_options(_ftnav PRIVATE -Wall -Wextra)
 set_target_properties(_ftnav PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 

@@ -8,30 +8,43 @@ add_custom_command(
   DEPENDS ${FTNAV_SCENARIO_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   COMMENT "Embedding built-in scenarios" VERBATIM)
 
-# one file per controller (and per helper of a controller) under controllers/
+# one file per controller under controllers/: each defines ControllerInfo controller_<stem>(),
+# listed here for the registry (src/controller_registry.cpp), so a new controller is one new file
 file(GLOB FTNAV_CONTROLLER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/controllers/*.cpp)
+set(FTNAV_CONTROLLER_LIST "")
+foreach(src IN LISTS FTNAV_CONTROLLER_SOURCES)
+  get_filename_component(stem ${src} NAME_WE)
+  string(APPEND FTNAV_CONTROLLER_LIST "FTNAV_CONTROLLER(${stem})\n")
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/controller_list.inc CONTENT "${FTNAV_CONTROLLER_LIST}")
+# the solvers the controllers share (programs, projections, orderings)
+file(GLOB FTNAV_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/solvers/*.cpp)
 
 add_library(ftnav_core
   builtin.cpp
+  controller_registry.cpp
   error.cpp
   fence.cpp
   generators.cpp
   neighbors.cpp
   output.cpp
   scenario_io.cpp
+  integrate.cpp
   simulation.cpp
+  step.cpp
   step_check.cpp
   suite.cpp
   summary.cpp
   verify.cpp
   ${FTNAV_CONTROLLER_SOURCES}
+  ${FTNAV_SOLVER_SOURCES}
   ${FTNAV_EMBEDDED})
 add_library(ftnav::ftnav ALIAS ftnav_core)
 set_target_properties(ftnav_core PROPERTIES EXPORT_NAME ftnav OUTPUT_NAME ftnav
                                             POSITION_INDEPENDENT_CODE ON)
 target_include_directories(ftnav_core
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR})
 find_package(Threads REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only: Odeint's Dormand-Prince stepper
 find_package(OpenMP REQUIRED)      # the per-agent loops (src/parallel.hpp); gcc's libgomp

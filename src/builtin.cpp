@@ -1,5 +1,7 @@
 #include "ftnav/builtin.hpp"
 
+#include "embedded.hpp"
+
 #include <cmath>
 #include <fstream>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,6 +8,7 @@
 #include <system_error>
 
 #include "ftnav/error.hpp"
+#include "npy.hpp"
 
 namespace ftnav {
 
@@ -71,7 +72,7 @@ void write_distances_header(std::ostream& out, const Scenario& s, bool pairs) {
 void write_distances_line(std::ostream& out, const Frame& f, bool pairs, std::string& line) {
   const std::size_t n = f.scenario.N(), dim = static_cast<std::size_t>(f.scenario.dimension);
   line = format_number(f.t);
-  append_field(line, f.min_distance);
+  append_field(line, f.min_distance_now);
   if (pairs)
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t j = i + 1; j < n; ++j) {

@@ -17,7 +17,7 @@
 #include <span>
 #include <vector>
 
-#include "ftnav/controller.hpp"
+#include "ftnav/counters.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -145,18 +145,6 @@ class PerThread {
   std::vector<Slot> slots_;
 };
 
-/// total += part, counter by counter (integers: exact in any order).
-static_assert(sizeof(ControlStats) == 7 * sizeof(std::int64_t), "add_stats: add the new counter");
-inline void add_stats(ControlStats& total, const ControlStats& part) {
-  total.singular_events += part.singular_events;
-  total.rate_relaxed += part.rate_relaxed;
-  total.barrier_relaxed += part.barrier_relaxed;
-  total.speed_limited += part.speed_limited;
-  total.deadlocks_detected += part.deadlocks_detected;
-  total.deadlocks_resolved += part.deadlocks_resolved;
-  total.infeasible_events += part.infeasible_events;
-}
-
 /// Per-thread ControlStats for one parallel region: reset() before it, each thread adds to
 /// mine(), sum_into() after it.
 class ThreadStats : public PerThread<ControlStats> {
@@ -166,7 +154,7 @@ class ThreadStats : public PerThread<ControlStats> {
     for_each([](ControlStats& s) { s = ControlStats{}; });
   }
   void sum_into(ControlStats& total) {
-    for_each([&](const ControlStats& s) { add_stats(total, s); });
+    for_each([&](const ControlStats& s) { total += s; });
   }
 };
 

@@ -1,4 +1,4 @@
-#include "ftnav/step_check.hpp"
+#include "step_check.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -8,7 +8,8 @@
 #include <thread>
 
 #include "ftnav/builtin.hpp"
-#include "ftnav/controller.hpp"
+#include "ftnav/model.hpp"
+#include "ftnav/output.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
@@ -17,10 +18,17 @@ namespace ftnav {
 
 namespace {
 
+// a case with these --set settings
+SuiteCase with(std::string group, std::string scenario, std::vector<std::string> settings = {}) {
+  Overrides o;
+  o.settings = std::move(settings);
+  return {std::move(group), std::move(scenario), std::move(o)};
+}
+
 std::vector<SuiteCase> seeds(const std::string& group, const std::string& family, int count,
                              std::vector<std::string> settings = {}) {
   std::vector<SuiteCase> out;
-  for (int s = 1; s <= count; ++s) out.push_back({group, family + "-" + std::to_string(s), settings});
+  for (int s = 1; s <= count; ++s) out.push_back(with(group, family + "-" + std::to_string(s), settings));
   return out;
 }
 
@@ -34,15 +42,15 @@ const std::vector<SuiteDef>& definitions() {
   static const std::vector<SuiteDef> all = {
       {"core", "both paper examples and random-20 over seeds 1-20 (the README's first table)",
        [] {
-         std::vector<SuiteCase> c = {{"paper-example-1", "paper-example-1", {}},
-                                     {"paper-example-2", "paper-example-2", {}}};
+         std::vector<SuiteCase> c = {with("paper-example-1", "paper-example-1"),
+                                     with("paper-example-2", "paper-example-2")};
          for (auto& x : seeds("random-20 (20 seeds)", "random-20", 20)) c.push_back(x);
          return c;
        }},
       {"paper", "both paper examples",
        [] {
-         return std::vector<SuiteCase>{{"paper-example-1", "paper-example-1", {}},
-                                       {"paper-example-2", "paper-example-2", {}}};
+         return std::vector<SuiteCase>{with("paper-example-1", "paper-example-1"),
+                                       with("paper-example-2", "paper-example-2")};
        }},
       {"random-20", "20 random agents, paper parameters, seeds 1-100",
        [] { return seeds("random-20", "random-20", 100); }},
@@ -50,7 +58,7 @@ const std::vector<SuiteDef>& definitions() {
        [] {
          std::vector<SuiteCase> c;
          for (int n : {4, 8, 16, 32, 64})
-           c.push_back({"circle-" + std::to_string(n), "circle-" + std::to_string(n), {}});
+           c.push_back(with("circle-" + std::to_string(n), "circle-" + std::to_string(n)));
          return c;
        }},
       {"dense", "200 random agents in the paper's disk (R = 98), seeds 1-10",
@@ -62,7 +70,7 @@ const std::vector<SuiteDef>& definitions() {
        [] {
          std::vector<SuiteCase> c = seeds("random-20, 5 m/s", "random-20", 100, {"max_speed=5"});
          for (int n : {8, 16, 32, 64})
-           c.push_back({"circle-" + std::to_string(n) + ", 5 m/s", "circle-" + std::to_string(n), {"max_speed=5"}});
+           c.push_back(with("circle-" + std::to_string(n) + ", 5 m/s", "circle-" + std::to_string(n), {"max_speed=5"}));
          for (auto& x : seeds("dense-200, 5 m/s", "random-200", 10, {"R=98", "t_end=120", "max_speed=5"})) c.push_back(x);
          return c;
        }},
@@ -93,10 +101,7 @@ std::string num(double x, int precision = 4) {
 }
 
 CaseResult run_one(const SuiteCase& c, const std::string& controller) {
-  std::string source;
-  nlohmann::json doc = load_document(c.scenario, source);
-  for (const auto& s : c.settings) apply_setting(doc, s);
-  Scenario scenario = scenario_from_json(doc, source);
+  Scenario scenario = resolve_scenario(c.scenario, c.overrides);
   CaseResult r{c, controller, {}, {}};
   const std::size_t dim = static_cast<std::size_t>(scenario.dimension);
   for (std::size_t i = 0; i < scenario.N(); ++i) {
@@ -105,8 +110,7 @@ CaseResult run_one(const SuiteCase& c, const std::string& controller) {
       e2 += std::pow(scenario.start[i * dim + k] - scenario.goal[i * dim + k], 2);
     r.straight_line_of.push_back(std::sqrt(e2));
   }
-  auto ctrl = make_controller(controller, scenario);
-  Simulation sim(std::move(scenario), std::move(ctrl));
+  Simulation sim(Model(std::move(scenario), controller, "command line"));
   sim.run(nullptr, 0);
   r.summary = sim.summary();
   return r;
@@ -137,11 +141,8 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
                                   const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
   // check every case and controller before running any: bad input fails fast
   for (const auto& c : cases) {
-    std::string source;
-    nlohmann::json doc = load_document(c.scenario, source);
-    for (const auto& s : c.settings) apply_setting(doc, s);
-    const Scenario sc = scenario_from_json(doc, source);
-    for (const auto& name : controllers) make_controller(name, sc);
+    const Scenario sc = resolve_scenario(c.scenario, c.overrides);
+    for (const auto& name : controllers) Model(sc, name, "command line");
   }
   const std::size_t total = cases.size() * controllers.size();
   std::vector<CaseResult> results(total);
@@ -196,18 +197,13 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
     ++row.cases;
     row.successes += r.success();
     row.all_arrived += s.all_arrived;
-    row.safety_violations += s.safety.safety_violations;
-    row.collisions += s.safety.collisions;
-    row.singular_events += s.singular_events;
     row.diverged += s.diverged;
-    row.left_workspace += s.safety.left_workspace > 0;
+    row.left_workspace += s.counters.left_workspace > 0;
     row.uncertifiable += s.stop_reason == "uncertifiable step";
-    row.deadlocks_detected += s.control.deadlocks_detected;
-    row.deadlocks_resolved += s.control.deadlocks_resolved;
-    row.rejected_steps += s.rejected_steps;
-    row.infeasible_events += s.control.infeasible_events;
-    row.min_distance = std::min(row.min_distance, s.safety.min_distance);
-    row.max_speed = std::max(row.max_speed, s.safety.max_speed);
+    row.counters += s.counters;
+    row.control += s.control;
+    row.min_distance = std::min(row.min_distance, s.min_distance);
+    row.max_speed = std::max(row.max_speed, s.max_speed);
     row.wall_seconds += s.wall_seconds;
     if (s.all_arrived) makespans[g].push_back(s.makespan);
     for (const AgentOutcome& a : s.per_agent)
@@ -224,21 +220,42 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
   return rows;
 }
 
+std::string describe(const Overrides& o) {
+  std::string out;
+  auto add = [&](const std::string& x) { out += (out.empty() ? "" : " ") + x; };
+  if (o.dt) add("dt=" + format_number(*o.dt));
+  if (o.t_end) add("t_end=" + format_number(*o.t_end));
+  if (o.seed) add("seed=" + std::to_string(*o.seed));
+  for (const auto& s : o.settings) add(s);
+  return out;
+}
+
+namespace {
+// the counters' columns of a CSV header, and of a row (counters.hpp's tables)
+std::string counter_header() {
+  std::string h;
+  for (const auto& c : kRunCounters) h += std::string(",") + c.name;
+  for (const auto& c : kControlCounters) h += std::string(",") + c.name;
+  return h;
+}
+std::string counter_values(const RunCounters& run, const ControlStats& control) {
+  std::string v;
+  for (const auto& c : kRunCounters) v += "," + std::to_string(run.*c.member);
+  for (const auto& c : kControlCounters) v += "," + std::to_string(control.*c.member);
+  return v;
+}
+}  // namespace
+
 std::string rows_csv(const std::vector<GroupRow>& rows) {
   std::ostringstream o;
-  o << "controller,group,cases,success_rate,all_arrived,safety_violations,collisions,diverged,"
-       "left_workspace,uncertifiable,singular_events,infeasible_events,deadlocks_detected,"
-       "deadlocks_resolved,rejected_steps,median_makespan,max_makespan,min_distance,path_ratio,"
-       "max_speed,wall_seconds\n";
+  o << "controller,group,cases,success_rate,all_arrived,diverged,cases_left_workspace,uncertifiable"
+    << counter_header() << ",median_makespan,max_makespan,min_distance,path_ratio,max_speed,wall_seconds\n";
   for (const GroupRow& r : rows)
     o << r.controller << ',' << r.group << ',' << r.cases << ','
       << num(static_cast<double>(r.successes) / static_cast<double>(r.cases), 6) << ',' << r.all_arrived << ','
-      << r.safety_violations << ',' << r.collisions << ',' << r.diverged << ',' << r.left_workspace << ','
-      << r.uncertifiable << ',' << r.singular_events << ',' << r.infeasible_events << ','
-      << r.deadlocks_detected << ',' << r.deadlocks_resolved << ',' << r.rejected_steps << ','
-      << num(r.median_makespan, 8) << ',' << num(r.max_makespan, 8) << ','
-      << num(r.min_distance, 8) << ',' << num(r.path_ratio, 6) << ',' << num(r.max_speed, 6) << ','
-      << num(r.wall_seconds, 4) << '\n';
+      << r.diverged << ',' << r.left_workspace << ',' << r.uncertifiable << counter_values(r.counters, r.control)
+      << ',' << num(r.median_makespan, 8) << ',' << num(r.max_makespan, 8) << ',' << num(r.min_distance, 8) << ','
+      << num(r.path_ratio, 6) << ',' << num(r.max_speed, 6) << ',' << num(r.wall_seconds, 4) << '\n';
   return o.str();
 }
 
@@ -249,13 +266,13 @@ std::string rows_markdown(const std::vector<GroupRow>& rows) {
        "rejected steps | makespan median / max [s] | min distance [m] | path / straight | "
        "max speed [m/s] | wall [s] |\n"
        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::string group;
   for (const GroupRow& r : rows) {
     o << "| " << r.controller << " — " << r.group << " | " << r.cases << " | "
       << num(100.0 * static_cast<double>(r.successes) / static_cast<double>(r.cases), 3) << "% | "
-      << r.all_arrived << " | " << r.safety_violations << " | " << r.collisions << " | " << r.diverged
-      << " | " << r.left_workspace << " | " << r.singular_events << " / " << r.infeasible_events << " | "
-      << r.deadlocks_detected << " (" << r.deadlocks_resolved << ") | " << r.rejected_steps << " | "
+      << r.all_arrived << " | " << r.counters.safety_violations << " | " << r.counters.collisions << " | "
+      << r.diverged << " | " << r.left_workspace << " | " << r.control.singular_events << " / "
+      << r.control.infeasible_events << " | " << r.control.deadlocks_detected << " ("
+      << r.control.deadlocks_resolved << ") | " << r.counters.rejected_steps << " | "
       << (std::isnan(r.median_makespan) ? "—" : num(r.median_makespan) + " / " + num(r.max_makespan))
       << " | " << num(r.min_distance, 3) << " | " << (std::isnan(r.path_ratio) ? "—" : num(r.path_ratio, 3))
       << " | " << num(r.max_speed, 3) << " | " << num(r.wall_seconds, 3) << " |\n";
@@ -265,22 +282,16 @@ std::string rows_markdown(const std::vector<GroupRow>& rows) {
 
 std::string cases_csv(const std::vector<CaseResult>& results) {
   std::ostringstream o;
-  o << "controller,group,scenario,settings,success,all_arrived,arrived,agents,makespan,"
-       "min_distance,safety_violations,collisions,singular_events,infeasible_events,diverged,"
-       "left_workspace,stop_reason,deadlocks_detected,deadlocks_resolved,rejected_steps,dt_min,"
-       "max_speed,steps,wall_seconds\n";
+  o << "controller,group,scenario,settings,success,all_arrived,arrived,agents,makespan,min_distance,diverged,"
+       "stop_reason"
+    << counter_header() << ",dt_min,max_speed,steps,wall_seconds\n";
   for (const CaseResult& r : results) {
-    std::string settings;
-    for (const auto& s : r.spec.settings) settings += (settings.empty() ? "" : " ") + s;
     const Summary& s = r.summary;
-    o << r.controller << ',' << r.spec.group << ',' << r.spec.scenario << ',' << settings << ','
-      << r.success() << ',' << s.all_arrived << ',' << s.arrived << ',' << s.agents << ','
-      << num(s.makespan, 8) << ',' << num(s.safety.min_distance, 8) << ',' << s.safety.safety_violations
-      << ',' << s.safety.collisions << ',' << s.singular_events << ',' << s.control.infeasible_events << ','
-      << s.diverged << ',' << s.safety.left_workspace << ',' << s.stop_reason << ','
-      << s.control.deadlocks_detected << ',' << s.control.deadlocks_resolved << ',' << s.rejected_steps << ','
-      << num(s.dt_min, 6) << ',' << num(s.safety.max_speed, 6) << ',' << s.steps << ','
-      << num(s.wall_seconds, 4) << '\n';
+    o << r.controller << ',' << r.spec.group << ',' << r.spec.scenario << ',' << describe(r.spec.overrides) << ','
+      << r.success() << ',' << s.all_arrived << ',' << s.arrived << ',' << s.agents << ',' << num(s.makespan, 8)
+      << ',' << num(s.min_distance, 8) << ',' << s.diverged << ',' << s.stop_reason
+      << counter_values(s.counters, s.control) << ',' << num(s.dt_min, 6) << ',' << num(s.max_speed, 6) << ','
+      << s.steps << ',' << num(s.wall_seconds, 4) << '\n';
   }
   return o.str();
 }

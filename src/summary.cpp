@@ -9,6 +9,7 @@ using json = nlohmann::ordered_json;
 namespace {
 // NaN and infinity have no JSON form: they are written as null ("did not happen").
 json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+json text_or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
 }  // namespace
 
 json to_json(const Summary& s) {
@@ -20,7 +21,7 @@ json to_json(const Summary& s) {
                          {"path_length", a.path_length},
                          {"final_error", a.final_error}});
   }
-  return json{
+  json out = {
       {"scenario", s.scenario},
       {"controller", s.controller},
       {"dimension", s.dimension},
@@ -34,31 +35,30 @@ json to_json(const Summary& s) {
       {"all_arrived", s.all_arrived},
       {"arrived", s.arrived},
       {"makespan", number_or_null(s.makespan)},
-      {"min_distance", number_or_null(s.safety.min_distance)},
+      {"min_distance", number_or_null(s.min_distance)},
       {"d_c", s.d_c},
-      {"safety_violations", s.safety.safety_violations},
-      {"collisions", s.safety.collisions},
-      {"singular_events", s.singular_events},
-      {"infeasible_events", s.infeasible_events},
-      {"barrier_increases", s.safety.barrier_increases},
+      {"max_speed", s.max_speed},
       {"certified", s.certified},
       {"integrator", s.integrator},
-      {"rejected_steps", s.rejected_steps},
       {"dt_min", s.dt_min},
-      {"rate_relaxed", s.control.rate_relaxed},
-      {"barrier_relaxed", s.control.barrier_relaxed},
-      {"speed_limited", s.control.speed_limited},
-      {"deadlocks_detected", s.control.deadlocks_detected},
-      {"deadlocks_resolved", s.control.deadlocks_resolved},
-      {"max_speed", s.safety.max_speed},
-      {"left_workspace", s.safety.left_workspace},
-      {"diverged", s.diverged},
-      {"divergence_reason", s.diverged ? json(s.divergence_reason) : json(nullptr)},
-      {"uncertifiable_reason", s.uncertifiable_reason.empty() ? json(nullptr) : json(s.uncertifiable_reason)},
-      {"wall_seconds", s.wall_seconds},
-      {"agent_steps_per_second", s.agent_steps_per_second},
-      {"per_agent", per_agent},
   };
+  // the counters, as their tables list them (counters.hpp)
+  for (const auto& c : kRunCounters) out[c.name] = s.counters.*c.member;
+  for (const auto& c : kControlCounters) out[c.name] = s.control.*c.member;
+  out["diverged"] = s.diverged;
+  out["divergence_reason"] = s.diverged ? json(s.divergence_reason) : json(nullptr);
+  out["uncertifiable_reason"] = text_or_null(s.uncertifiable_reason);
+  out["wall_seconds"] = s.wall_seconds;
+  out["agent_steps_per_second"] = s.agent_steps_per_second;
+  out["per_agent"] = per_agent;
+  return out;
+}
+
+std::string counters_markdown() {
+  std::string md = "| counter | meaning |\n|---|---|\n";
+  for (const auto& c : kRunCounters) md += std::string("| `") + c.name + "` | " + c.meaning + " |\n";
+  for (const auto& c : kControlCounters) md += std::string("| `") + c.name + "` | " + c.meaning + " |\n";
+  return md;
 }
 
 }  // namespace ftnav

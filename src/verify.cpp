@@ -11,7 +11,7 @@
 
 #include "ftnav/barrier.hpp"
 #include "ftnav/error.hpp"
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
 #include "ftnav/scenario_io.hpp"
 

@@ -7,7 +7,8 @@ include(GoogleTest)
 function(ftnav_add_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE ftnav::ftnav GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # src/: the private headers (grid, solvers), tested directly
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     FTNAV_EXE="$<TARGET_FILE:ftnav>" FTNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-restrict)

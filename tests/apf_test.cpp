@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
 #include "ftnav/error.hpp"
@@ -29,7 +30,7 @@ struct World : test::Surroundings {
     index(scenario, state);
     auto c = make_controller("apf", scenario);
     std::vector<double> v(state.x.size(), 0.0);
-    c->compute({scenario, state, nb, grid}, v, stats);
+    c->compute({scenario, state, nb, grid}, c->make_workspace(scenario).get(), v, stats);
     return v;
   }
 };
@@ -190,7 +191,7 @@ TEST(Apf, InsideTheSafetyDistancePushesStraightAway) {
 
 Summary run_doc(const nlohmann::json& doc) {
   Scenario s = scenario_from_json(doc, "test");
-  Simulation sim(s, make_controller("apf", s));
+  Simulation sim(s, "apf");
   sim.run(nullptr, 0);
   return sim.summary();
 }
@@ -200,11 +201,11 @@ Summary run_doc(const nlohmann::json& doc) {
 TEST(Apf, Circle8WithoutCollision) {
   std::string source;
   const Summary s = run_doc(load_document("circle-8", source));
-  EXPECT_EQ(s.safety.collisions, 0);
+  EXPECT_EQ(s.counters.collisions, 0);
   EXPECT_FALSE(s.diverged);
-  EXPECT_EQ(s.safety.left_workspace, 0);
+  EXPECT_EQ(s.counters.left_workspace, 0);
   std::cout << "[ apf circle-8 ] arrived " << s.arrived << "/" << s.agents << ", min_distance "
-            << s.safety.min_distance << ", safety_violations " << s.safety.safety_violations << ", t_final "
+            << s.min_distance << ", safety_violations " << s.counters.safety_violations << ", t_final "
             << s.t_final << " s\n";
 }
 
@@ -219,11 +220,11 @@ TEST(Apf, HeadOnPairStopsApartOrPasses) {
                                       {{"start", {10.0, offset}}, {"goal", {-10.0, offset}}}}}};
   };
   const Summary exact = run_doc(head_on(0.0));
-  EXPECT_EQ(exact.safety.collisions, 0);
-  EXPECT_EQ(exact.safety.safety_violations, 0);
+  EXPECT_EQ(exact.counters.collisions, 0);
+  EXPECT_EQ(exact.counters.safety_violations, 0);
   EXPECT_EQ(exact.arrived, 0u);
   const Summary offset = run_doc(head_on(1.0));
-  EXPECT_EQ(offset.safety.collisions, 0);
+  EXPECT_EQ(offset.counters.collisions, 0);
   EXPECT_TRUE(offset.all_arrived);
 }
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <iostream>
 
+#include "neighbors.hpp"
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/barrier.hpp"
 #include "ftnav/controller.hpp"
 #include "ftnav/generators.hpp"
@@ -209,7 +211,7 @@ TYPED_TEST(BarrierTest, Lemma2HoldsForTheLbfPaperController) {
     nb.distance = {d, d};
     std::vector<double> v(2 * D, 0.0);
     ControlStats stats;
-    controller->compute({s, st, nb, grid}, v, stats);
+    controller->compute({s, st, nb, grid}, controller->make_workspace(s).get(), v, stats);
 
     const BarrierTerms<D> b = barrier_terms<D>(c.x, c.tau, c.x_j, kDc, kEps);
     const double gn = b.g.norm(), gv = b.g.dot(v_j);

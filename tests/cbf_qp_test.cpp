@@ -8,7 +8,8 @@
 #include <iostream>
 #include <optional>
 
-#include "../src/controllers/small_qp.hpp"
+#include "solvers/small_qp.hpp"
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
 #include "ftnav/error.hpp"
@@ -327,7 +328,7 @@ Rows certificate_rows(const World& w, std::size_t i, double gamma, double max_sp
 std::vector<double> compute(World& w, const std::string& controller, ControlStats& stats) {
   auto c = make_controller(controller, w.scenario);
   std::vector<double> v(w.state.x.size(), 0.0);
-  c->compute({w.scenario, w.state, w.nb, w.grid}, v, stats);
+  c->compute({w.scenario, w.state, w.nb, w.grid}, c->make_workspace(w.scenario).get(), v, stats);
   return v;
 }
 
@@ -411,20 +412,20 @@ Summary run(const std::string& scenario_name, const std::string& controller, nlo
   nlohmann::json doc = load_document(scenario_name, source);
   if (!edit.is_null()) doc.merge_patch(edit);
   Scenario s = scenario_from_json(doc, source);
-  Simulation sim(s, make_controller(controller, s));
+  Simulation sim(s, controller);
   sim.run(nullptr, 0);
   return sim.summary();
 }
 
 TEST(CbfQp, Circle8WithoutCollision) {
   const Summary s = run("circle-8", "cbf-qp");
-  EXPECT_EQ(s.safety.collisions, 0);
-  EXPECT_EQ(s.safety.safety_violations, 0);
-  EXPECT_GE(s.safety.min_distance, 2.0);
-  EXPECT_EQ(s.infeasible_events, 0);
+  EXPECT_EQ(s.counters.collisions, 0);
+  EXPECT_EQ(s.counters.safety_violations, 0);
+  EXPECT_GE(s.min_distance, 2.0);
+  EXPECT_EQ(s.control.infeasible_events, 0);
   EXPECT_TRUE(s.all_arrived);
   std::cout << "[ cbf-qp circle-8 ] arrived " << s.arrived << "/" << s.agents << ", min_distance "
-            << s.safety.min_distance << ", makespan " << s.makespan << " s, deadlocks "
+            << s.min_distance << ", makespan " << s.makespan << " s, deadlocks "
             << s.control.deadlocks_detected << " detected, " << s.control.deadlocks_resolved << " resolved\n";
 }
 
@@ -435,19 +436,19 @@ TEST(CbfQp, Circle8WithoutCollision) {
 TEST(CbfQp, JammedRingsOpenWithoutCollision) {
   for (const char* name : {"circle-16", "circle-32"}) {
     const Summary s = run(name, "cbf-qp");
-    EXPECT_EQ(s.safety.safety_violations, 0) << name;
-    EXPECT_GE(s.safety.min_distance, 2.0) << name;
-    EXPECT_EQ(s.infeasible_events, 0) << name;
+    EXPECT_EQ(s.counters.safety_violations, 0) << name;
+    EXPECT_GE(s.min_distance, 2.0) << name;
+    EXPECT_EQ(s.control.infeasible_events, 0) << name;
     EXPECT_TRUE(s.all_arrived) << name << ": " << s.arrived << "/" << s.agents;
     EXPECT_GT(s.control.deadlocks_detected, 0) << name;  // the ring did jam
     std::cout << "[ cbf-qp " << name << " ] arrived " << s.arrived << "/" << s.agents << ", makespan "
-              << s.makespan << " s, min_distance " << s.safety.min_distance << ", deadlocks "
+              << s.makespan << " s, min_distance " << s.min_distance << ", deadlocks "
               << s.control.deadlocks_detected << " detected, " << s.control.deadlocks_resolved << " resolved\n";
   }
   // without detours the ring stays jammed: the test above is about the detours
   const Summary plain = run("circle-16", "cbf-qp", {{"options", {{"deadlock_window", 0.0}}}, {"t_end", 20.0}});
   EXPECT_EQ(plain.arrived, 0u);
-  EXPECT_EQ(plain.safety.safety_violations, 0);
+  EXPECT_EQ(plain.counters.safety_violations, 0);
 }
 
 // Two agents swapping along the x axis: exactly head on, or on parallel lines `offset` apart.
@@ -460,7 +461,7 @@ nlohmann::json head_on(double offset) {
 
 Summary run_doc(const nlohmann::json& doc, const std::string& controller) {
   Scenario s = scenario_from_json(doc, "test");
-  Simulation sim(s, make_controller(controller, s));
+  Simulation sim(s, controller);
   sim.run(nullptr, 0);
   return sim.summary();
 }
@@ -471,21 +472,21 @@ TEST(CbfQp, HeadOnPairStaysSafe) {
   nlohmann::json plain = head_on(0.0);
   plain["options"] = {{"deadlock_window", 0.0}};
   const Summary exact = run_doc(plain, "cbf-qp");
-  EXPECT_EQ(exact.safety.safety_violations, 0);
-  EXPECT_GE(exact.safety.min_distance, 2.0);
+  EXPECT_EQ(exact.counters.safety_violations, 0);
+  EXPECT_GE(exact.min_distance, 2.0);
   EXPECT_EQ(exact.arrived, 0u);
   EXPECT_EQ(exact.control.deadlocks_detected, 0);
   // with the default detours the deadlock is found and left, and both arrive, still safe
   const Summary detour = run_doc(head_on(0.0), "cbf-qp");
-  EXPECT_EQ(detour.safety.safety_violations, 0);
-  EXPECT_GE(detour.safety.min_distance, 2.0);
+  EXPECT_EQ(detour.counters.safety_violations, 0);
+  EXPECT_GE(detour.min_distance, 2.0);
   EXPECT_TRUE(detour.all_arrived);
   EXPECT_GE(detour.control.deadlocks_detected, 2);
   EXPECT_GE(detour.control.deadlocks_resolved, 2);
   // a small offset breaks the symmetry: they slide past each other and both arrive
   const Summary offset = run_doc(head_on(0.5), "cbf-qp");
-  EXPECT_EQ(offset.safety.safety_violations, 0);
-  EXPECT_GE(offset.safety.min_distance, 2.0);
+  EXPECT_EQ(offset.counters.safety_violations, 0);
+  EXPECT_GE(offset.min_distance, 2.0);
   EXPECT_TRUE(offset.all_arrived);
 }
 
@@ -502,10 +503,10 @@ TEST(CbfQp, ThreeDimensionalSwapStaysSafe) {
   const nlohmann::json doc = {{"name", "swap-3d"}, {"dimension", 3}, {"R", 30.0}, {"r", 0.99},
                               {"d_c", 2.0},        {"dt", 1e-3},     {"t_end", 30.0}, {"agents", agents}};
   const Summary s = run_doc(doc, "cbf-qp");
-  EXPECT_EQ(s.safety.safety_violations, 0);
-  EXPECT_GE(s.safety.min_distance, 2.0);
+  EXPECT_EQ(s.counters.safety_violations, 0);
+  EXPECT_GE(s.min_distance, 2.0);
   std::cout << "[ cbf-qp swap-3d ] arrived " << s.arrived << "/" << s.agents << ", min_distance "
-            << s.safety.min_distance << "\n";
+            << s.min_distance << "\n";
 }
 
 TEST(CbfQp, RejectsBadOptions) {

@@ -165,8 +165,9 @@ TEST(CliBadInput, InfinityInFileIsBeyondADouble) {
 }
 
 TEST(CliBadInput, NanThroughSet) {
-  // --set reads "nan" as a bare word, a string: the file's field is then not a number
-  expect_rejected(valid_doc(), "bad.json: k1: expected a number, got a string \"nan\"", "--set k1=nan");
+  // --set reads "nan" as a bare word, a string: the field is then not a number; the error
+  // names the --set that gave it, not the file
+  expect_rejected(valid_doc(), "--set: k1: expected a number, got a string \"nan\"", "--set k1=nan");
 }
 
 TEST(CliBadInput, InfinityThroughSet) {
@@ -238,11 +239,14 @@ TEST(CliBadInput, DtNegative) {
 }
 
 TEST(CliBadInput, DtZeroOnCommandLine) {
-  expect_rejected(valid_doc(), "command line: --dt: must be a finite number > 0", "--dt 0");
+  // checked once, where the scenario reads dt, and named as the flag that gave it
+  expect_rejected(valid_doc(), "command line: --dt: must be > 0, got 0", "--dt 0");
+  expect_rejected(valid_doc(), "command line: --t-end: must be > 0, got -5", "--t-end -5");
+  expect_rejected(valid_doc(), "command line: --seed: must be >= 0", "--seed -1");
 }
 
 TEST(CliBadInput, DtNegativeThroughSet) {
-  expect_rejected(valid_doc(), "bad.json: dt: must be > 0, got -1", "--set dt=-1");
+  expect_rejected(valid_doc(), "--set: dt: must be > 0, got -1", "--set dt=-1");
 }
 
 TEST(CliBadInput, DcEqualToTwoRadii) {

@@ -3,7 +3,7 @@
 #pragma once
 
 #include "ftnav/controller.hpp"
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
 #include "ftnav/state.hpp"
 

@@ -15,10 +15,11 @@
 #include <map>
 #include <random>
 
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/barrier.hpp"
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
 #include "ftnav/summary.hpp"
@@ -143,7 +144,7 @@ void check_rows(const RandomState& rs, const nlohmann::json& options, bool sense
   const std::unique_ptr<Controller> c = make_controller("lbf", s);
   std::vector<double> v(n * D, std::nan(""));
   ControlStats stats;
-  c->compute({s, rs.state, nb, grid}, v, stats);
+  c->compute({s, rs.state, nb, grid}, c->make_workspace(s).get(), v, stats);
   const double kappa = options.value("kappa", 5.0);
   ++tally.states;
   const bool safety_kept = stats.barrier_relaxed == 0, rate_kept = stats.rate_relaxed == 0;
@@ -261,7 +262,10 @@ TEST(LbfRows, PreviousModeSolvesBothAgentsOfAPair) {
   grid.build(2, st.x, s0.static_position);
   std::vector<double> v(4, 0.0);
   ControlStats stats;
-  make_controller("lbf", s0)->compute({s0, st, nb, grid}, v, stats);
+  {
+    const auto c = make_controller("lbf", s0);
+    c->compute({s0, st, nb, grid}, c->make_workspace(s0).get(), v, stats);
+  }
   EXPECT_GT(std::hypot(v[0], v[1]), 0.0);
   EXPECT_GT(std::hypot(v[2], v[3]), 0.0) << "agent 1 of the pair was not solved";
 }
@@ -269,7 +273,7 @@ TEST(LbfRows, PreviousModeSolvesBothAgentsOfAPair) {
 // --- (b)-(h) runs -----------------------------------------------------------------------------
 
 Summary run(const Scenario& s, const std::string& controller = "lbf") {
-  Simulation sim(s, make_controller(controller, s));
+  Simulation sim(s, controller);
   sim.run();
   return sim.summary();
 }
@@ -278,17 +282,17 @@ void expect_safe_arrival(const Summary& r) {
   EXPECT_TRUE(r.all_arrived) << r.arrived << "/" << r.agents << " arrived, stop: " << r.stop_reason
                              << " at t = " << r.t_final;
   EXPECT_EQ(r.stop_reason, "all arrived");
-  EXPECT_EQ(r.safety.safety_violations, 0);
-  EXPECT_EQ(r.safety.collisions, 0);
-  EXPECT_GE(r.safety.min_distance, r.d_c);
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_EQ(r.counters.collisions, 0);
+  EXPECT_GE(r.min_distance, r.d_c);
   EXPECT_TRUE(r.certified);
   EXPECT_FALSE(r.diverged) << r.divergence_reason;
 }
 
 void report(const Summary& r) {
   std::cout << "  " << r.scenario << ": " << r.arrived << "/" << r.agents << " arrived, t " << r.t_final
-            << " s, steps " << r.steps << ", min distance " << r.safety.min_distance << ", max speed "
-            << r.safety.max_speed << ", rejected " << r.rejected_steps << ", dt_min " << r.dt_min
+            << " s, steps " << r.steps << ", min distance " << r.min_distance << ", max speed "
+            << r.max_speed << ", rejected " << r.counters.rejected_steps << ", dt_min " << r.dt_min
             << ", deadlocks " << r.control.deadlocks_detected << "/" << r.control.deadlocks_resolved
             << ", rate/barrier relaxed " << r.control.rate_relaxed << "/" << r.control.barrier_relaxed
             << ", infeasible " << r.control.infeasible_events << ", wall " << r.wall_seconds << " s\n";
@@ -333,14 +337,14 @@ TEST(LbfRun, CertifiedLargeStepsNeverGoBelowDc) {
   report(strict);
   EXPECT_FALSE(loose.certified);
   EXPECT_TRUE(strict.certified);
-  EXPECT_GE(strict.safety.min_distance, strict.d_c);
-  EXPECT_EQ(strict.safety.safety_violations, 0);
-  EXPECT_EQ(strict.safety.collisions, 0);
-  EXPECT_GT(strict.rejected_steps, 0) << "the certification had nothing to reject: a weak test";
+  EXPECT_GE(strict.min_distance, strict.d_c);
+  EXPECT_EQ(strict.counters.safety_violations, 0);
+  EXPECT_EQ(strict.counters.collisions, 0);
+  EXPECT_GT(strict.counters.rejected_steps, 0) << "the certification had nothing to reject: a weak test";
   EXPECT_LT(strict.dt_min, 0.05);
-  EXPECT_EQ(loose.rejected_steps, 0);
+  EXPECT_EQ(loose.counters.rejected_steps, 0);
   // the comparison is not vacuous: without certification the same step does go below d_c
-  EXPECT_LT(loose.safety.min_distance, loose.d_c);
+  EXPECT_LT(loose.min_distance, loose.d_c);
 }
 
 // (d) the Dormand-Prince reference integrator
@@ -364,14 +368,14 @@ TEST(LbfRun, Rk45LargeStepArrives) {
 TEST(LbfRun, SpeedLimitHolds) {
   const Summary r = run(load("random-20-1", {"v_max=20"}));
   report(r);
-  EXPECT_LE(r.safety.max_speed, 20.0 * (1.0 + 1e-9));
+  EXPECT_LE(r.max_speed, 20.0 * (1.0 + 1e-9));
   EXPECT_GT(r.control.speed_limited, 0) << "the limit never bound: a weak test";
-  EXPECT_EQ(r.safety.safety_violations, 0);
-  EXPECT_EQ(r.safety.collisions, 0);
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_EQ(r.counters.collisions, 0);
   EXPECT_TRUE(r.all_arrived) << r.stop_reason;
   // max_speed (the other controllers' name) is the same limit
   const Summary m = run(load("random-20-1", {"max_speed=20"}));
-  EXPECT_EQ(m.safety.max_speed, r.safety.max_speed);
+  EXPECT_EQ(m.max_speed, r.max_speed);
   EXPECT_EQ(m.makespan, r.makespan);
   EXPECT_EQ(m.control.speed_limited, r.control.speed_limited);
 }
@@ -381,8 +385,8 @@ TEST(LbfRun, PreviousNeighbourVelocityRuns) {
   const Summary r = run(load("random-20-2", {"neighbor_velocity=previous"}));
   report(r);
   EXPECT_FALSE(r.diverged) << r.divergence_reason;
-  EXPECT_EQ(r.safety.safety_violations, 0);
-  EXPECT_EQ(r.safety.collisions, 0);
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_EQ(r.counters.collisions, 0);
   EXPECT_TRUE(r.all_arrived) << r.stop_reason;
 }
 
@@ -393,9 +397,9 @@ TEST(LbfRun, SymmetricHeadOnSwap) {
     "agents": [{"start": [-8, 0], "goal": [8, 0]}, {"start": [8, 0], "goal": [-8, 0]}]
   })"));
   report(r);
-  EXPECT_EQ(r.safety.collisions, 0);
-  EXPECT_EQ(r.safety.safety_violations, 0);
-  EXPECT_GE(r.safety.min_distance, r.d_c);
+  EXPECT_EQ(r.counters.collisions, 0);
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_GE(r.min_distance, r.d_c);
   EXPECT_TRUE(r.all_arrived) << "the symmetric swap did not arrive: " << r.stop_reason << ", deadlocks "
                              << r.control.deadlocks_detected << " detected, " << r.control.deadlocks_resolved
                              << " resolved";

@@ -11,8 +11,8 @@
 #include <random>
 #include <set>
 
-#include "../src/controllers/neighbor_order.hpp"
-#include "ftnav/neighbors.hpp"
+#include "solvers/neighbor_order.hpp"
+#include "neighbors.hpp"
 
 namespace ftnav {
 namespace {

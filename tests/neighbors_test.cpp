@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "ftnav/generators.hpp"
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 
 namespace ftnav {
 namespace {

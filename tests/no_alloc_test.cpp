@@ -60,7 +60,7 @@ TEST_P(NoAllocation, InStepsAfterWarmUp) {
   nlohmann::json doc = *builtin_document("circle-400");
   doc["t_end"] = 1.0;
   const Scenario scenario = scenario_from_json(doc, "test");
-  Simulation sim(scenario, make_controller(controller, scenario));
+  Simulation sim(scenario, controller);
   sim.set_threads(threads);
   for (int k = 0; k < 5; ++k) ASSERT_TRUE(sim.step());
   allocations = 0;

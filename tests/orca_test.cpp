@@ -10,7 +10,8 @@
 #include <optional>
 #include <vector>
 
-#include "../src/controllers/orca_lp.hpp"  // private to the library: tested directly
+#include "solvers/orca_lp.hpp"  // private to the library: tested directly
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
 #include "ftnav/error.hpp"
@@ -316,12 +317,12 @@ TEST(OrcaHalfSpace, ThreeDInThePlaneIsTwoD) {
 
 Summary run(nlohmann::json doc, const std::string& source = "test") {
   Scenario s = scenario_from_json(doc, source);
-  Simulation sim(s, make_controller("orca", s, source));
+  Simulation sim(s, "orca");
   sim.run();
   const Summary out = sim.summary();
   std::cout << "  " << out.scenario << ": " << out.arrived << "/" << out.agents << " arrived, collisions "
-            << out.safety.collisions << ", safety violations " << out.safety.safety_violations
-            << ", min distance " << out.safety.min_distance << " m, makespan " << out.makespan
+            << out.counters.collisions << ", safety violations " << out.counters.safety_violations
+            << ", min distance " << out.min_distance << " m, makespan " << out.makespan
             << " s, steps " << out.steps << ", wall " << out.wall_seconds << " s, "
             << out.agent_steps_per_second << " agent-steps/s\n";
   return out;
@@ -337,9 +338,9 @@ TEST(Orca, TwoAgentsHeadOnPassWithoutCollision) {
                                 {"agents", {{{"start", a}, {"goal", b}}, {{"start", b}, {"goal", a}}}}};
     const Summary s = run(doc);
     EXPECT_TRUE(s.all_arrived) << dim << "D";
-    EXPECT_EQ(s.safety.collisions, 0) << dim << "D";
-    EXPECT_EQ(s.safety.safety_violations, 0) << dim << "D";  // ORCA plans with d_c / 2
-    EXPECT_GE(s.safety.min_distance, 1.2 - 1e-9) << dim << "D";
+    EXPECT_EQ(s.counters.collisions, 0) << dim << "D";
+    EXPECT_EQ(s.counters.safety_violations, 0) << dim << "D";  // ORCA plans with d_c / 2
+    EXPECT_GE(s.min_distance, 1.2 - 1e-9) << dim << "D";
     // they had to swerve: a straight swap would have met at the centre
     EXPECT_GT(s.makespan, 20.0 / 2.0) << dim << "D";
   }
@@ -354,7 +355,7 @@ nlohmann::json builtin(const std::string& name) {
 TEST(Orca, Circle8WithoutCollision) {
   const Summary s = run(builtin("circle-8"), "built-in circle-8");
   EXPECT_TRUE(s.all_arrived);
-  EXPECT_EQ(s.safety.collisions, 0);
+  EXPECT_EQ(s.counters.collisions, 0);
   std::cout << "  infeasible programs (agent-steps): " << s.control.infeasible_events << "\n";
 }
 
@@ -368,8 +369,8 @@ TEST(Orca, StaticAgentIsAvoidedAsAnObstacle) {
                               {"static_agents", {{{"position", {0.0, 0.3}}, {"radius", 2.0}}}}};
   const Summary s = run(doc);
   EXPECT_TRUE(s.all_arrived);
-  EXPECT_EQ(s.safety.collisions, 0);
-  EXPECT_GE(s.safety.min_distance, 2.0 + 2 * 0.6 - 0.5 - 1e-9);  // rho = d_c / 2 = 0.6
+  EXPECT_EQ(s.counters.collisions, 0);
+  EXPECT_GE(s.min_distance, 2.0 + 2 * 0.6 - 0.5 - 1e-9);  // rho = d_c / 2 = 0.6
   EXPECT_GT(s.makespan, 20.0 / 2.0 + 0.05);  // it went round: the straight line is 10 s at 2 m/s
 }
 
@@ -382,7 +383,7 @@ TEST(Orca, Rvo2CircleAllArrive) {
   std::cout << "  infeasible programs (agent-steps): " << s.control.infeasible_events << "\n";
   EXPECT_EQ(s.agents, 250u);
   EXPECT_TRUE(s.all_arrived);
-  if (s.safety.collisions > 0) {
+  if (s.counters.collisions > 0) {
     EXPECT_GT(s.control.infeasible_events, 0);
   }
 }
@@ -439,7 +440,7 @@ TEST(Orca, VelocitiesAreRvo2sOnADenseCircle) {
   doc["R"] = 60.0;
   doc["t_end"] = 250.0;
   const Scenario s = scenario_from_json(doc, "test");
-  Simulation sim(s, make_controller("orca", s, "test"));
+  Simulation sim(s, "orca");
   const std::size_t n = s.N();
   const double rho = 0.5 * s.params.d_c, tau = 10.0, dt = s.params.dt, v_max = 2.0;
   int compared = 0, infeasible = 0;
@@ -469,7 +470,7 @@ TEST(Orca, VelocitiesAreRvo2sOnADenseCircle) {
         if (arrived_neighbour) continue;  // RVO2 has no arrived agents: ftnav's are obstacles
         const Vec<2> to_goal = Vec<2>(s.goal[2 * i], s.goal[2 * i + 1]) - x_i;
         const Vec<2> v_pref = (std::min(v_max, to_goal.norm() / dt) / to_goal.norm()) * to_goal;
-        const Vec<2> v(sim.velocity()[2 * i], sim.velocity()[2 * i + 1]);
+        const Vec<2> v(std::span<const double>(sim.state().velocity)[2 * i], std::span<const double>(sim.state().velocity)[2 * i + 1]);
         const auto best = brute_force_nearest<2>(h, v_max, v_pref, 1e-9);
         ASSERT_LE(v.norm(), v_max + 1e-9) << "t " << st.t << " agent " << i;
         if (best) {
@@ -486,7 +487,7 @@ TEST(Orca, VelocitiesAreRvo2sOnADenseCircle) {
   }
   const Summary out = sim.summary();
   std::cout << "  compared " << compared << " velocities, " << infeasible << " infeasible; arrived " << out.arrived
-            << ", collisions " << out.safety.collisions << ", min distance " << out.safety.min_distance << "\n";
+            << ", collisions " << out.counters.collisions << ", min distance " << out.min_distance << "\n";
   EXPECT_GT(compared, 3000);
   EXPECT_GT(infeasible, 100);  // the jam is reached: the fallback is compared too
   EXPECT_TRUE(out.all_arrived);
@@ -503,7 +504,7 @@ TEST(Orca, PreferredSpeedIsPrefSpeed) {
     const Summary s = run(doc);
     EXPECT_TRUE(s.all_arrived) << pref;
     EXPECT_NEAR(s.makespan, 20.0 / pref, 0.25 + 1e-9) << pref;
-    EXPECT_NEAR(s.safety.max_speed, pref, 1e-9) << pref;
+    EXPECT_NEAR(s.max_speed, pref, 1e-9) << pref;
   }
 }
 

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <random>
 
-#include "../src/controllers/projection.hpp"
+#include "solvers/projection.hpp"
 
 namespace ftnav {
 namespace {

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <random>
 
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
-#include "ftnav/step_check.hpp"
+#include "step_check.hpp"
 
 namespace ftnav {
 namespace {

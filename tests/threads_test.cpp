@@ -10,9 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
 
@@ -47,7 +48,7 @@ Scenario scenario_for(const std::string& name, int dimension, double steps) {
 }
 
 Outcome run(const Scenario& scenario, const std::string& controller, int threads) {
-  Simulation sim(scenario, make_controller(controller, scenario));
+  Simulation sim(scenario, controller);
   sim.set_threads(threads);
   EXPECT_EQ(sim.threads(), threads);
   while (sim.step()) {
@@ -60,16 +61,16 @@ Outcome run(const Scenario& scenario, const std::string& controller, int threads
   h.span(std::span<const double>(st.x));
   h.span(std::span<const double>(st.v));
   h.span(std::span<const std::uint8_t>(st.arrived));
-  h.span(sim.velocity());
-  h.span(sim.barrier());
-  h.span(std::span<const std::size_t>(sim.neighborhood().nearest));
+  h.span(std::span<const double>(sim.state().velocity));
+  h.span(std::span<const double>(sim.state().barrier));
+  h.span(std::span<const std::size_t>(sim.state().neighborhood.nearest));
   const Summary s = sim.summary();
-  h.value(s.safety.min_distance);
-  h.value(s.safety.max_speed);
-  h.value(s.safety.safety_violations);
-  h.value(s.safety.collisions);
-  h.value(s.safety.barrier_increases);
-  h.value(s.rejected_steps);
+  h.value(s.min_distance);
+  h.value(s.max_speed);
+  h.value(s.counters.safety_violations);
+  h.value(s.counters.collisions);
+  h.value(s.counters.barrier_increases);
+  h.value(s.counters.rejected_steps);
   h.value(s.arrived);
   h.value(s.control);  // seven int64 counters, no padding
   for (const auto& a : s.per_agent) {
@@ -79,8 +80,8 @@ Outcome run(const Scenario& scenario, const std::string& controller, int threads
   o.hash = h.h;
   o.x = st.x;
   o.v = st.v;
-  o.v_next.assign(sim.velocity().begin(), sim.velocity().end());
-  o.B.assign(sim.barrier().begin(), sim.barrier().end());
+  o.v_next.assign(std::span<const double>(sim.state().velocity).begin(), std::span<const double>(sim.state().velocity).end());
+  o.B.assign(std::span<const double>(sim.state().barrier).begin(), std::span<const double>(sim.state().barrier).end());
   o.steps = st.steps;
   o.stop = s.stop_reason;
   return o;

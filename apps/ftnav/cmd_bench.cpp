@@ -30,7 +30,7 @@
 
 #include "commands.hpp"
 #include "ftnav/builtin.hpp"
-#include "ftnav/controller.hpp"
+#include "ftnav/model.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/scenario_io.hpp"
@@ -118,14 +118,13 @@ Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, 
                 int threads) {
   const std::size_t rss0 = resident_bytes();
   const std::string name = family + "-" + std::to_string(n);
-  nlohmann::json doc = *builtin_document(name);
-  doc["dimension"] = dim;
-  // long enough never to stop at t_end during the timed steps
-  doc["t_end"] = doc["dt"].get<double>() * static_cast<double>(a.warmup + a.steps * a.repeats + 10);
-  Scenario scenario = scenario_from_json(doc, "built-in " + name);
+  Overrides o;
+  o.settings = {"dimension=" + std::to_string(dim)};
+  Scenario scenario = resolve_scenario(name, o);
+  // long enough never to stop at t_end during the timed steps (the bench's own run length)
+  scenario.params.t_end = scenario.params.dt * static_cast<double>(a.warmup + a.steps * a.repeats + 10);
   const std::uint64_t seed = scenario.seed;
-  std::unique_ptr<Controller> c = make_controller(controller, scenario);
-  Simulation sim(std::move(scenario), std::move(c));
+  Simulation sim(Model(std::move(scenario), controller, "command line"));
   sim.set_threads(threads);
   Result r{family + "-N", dim, n, controller, sim.threads(), seed, 0, 0, 0, 0, 0, 0, ""};
   for (long k = 0; k < a.warmup && sim.step(); ++k) {
@@ -172,8 +171,8 @@ void bench(const BenchArgs& a) {
     if (s != "circle" && s != "random")
       throw InputError("command line", "--scenarios", "\"" + s + "\" is not one of \"circle\", \"random\"");
   {
-    Scenario probe = scenario_from_json(*builtin_document("circle-4"), "built-in circle-4");
-    for (const auto& c : a.controllers) (void)make_controller(c, probe, "command line");
+    const Scenario probe = resolve_scenario("circle-4");
+    for (const auto& c : a.controllers) (void)Model(probe, c, "command line");
   }
 
   utsname u{};

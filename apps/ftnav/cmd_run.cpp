@@ -11,7 +11,6 @@
 #include <memory>
 
 #include "commands.hpp"
-#include "ftnav/controller.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/scenario_io.hpp"
@@ -44,8 +43,8 @@ class Progress {
     last_ = now;
     shown_ = true;
     std::fprintf(stderr, "\r  t = %.3f / %.3f s   arrived %zu / %zu   min distance %.4g m   ",
-                 sim.state().t, sim.scenario().params.t_end, sim.arrived_count(), sim.scenario().N(),
-                 sim.min_distance_now());
+                 sim.state().t, sim.scenario().params.t_end, sim.state().arrived_count, sim.scenario().N(),
+                 sim.state().min_distance_now);
     std::fflush(stderr);
   }
   ~Progress() {
@@ -84,10 +83,10 @@ void print_result(const Summary& s, const std::filesystem::path& dir) {
   std::cout << s.scenario << " / " << s.controller << ": " << s.arrived << "/" << s.agents
             << " arrived";
   if (s.all_arrived) std::cout << ", makespan " << s.makespan << " s";
-  std::cout << ", min distance " << s.safety.min_distance << " m (d_c " << s.d_c << "), "
-            << s.safety.safety_violations << " safety violations, " << s.safety.collisions
-            << " collisions, " << s.singular_events << " singular events, max speed "
-            << s.safety.max_speed << " m/s";
+  std::cout << ", min distance " << s.min_distance << " m (d_c " << s.d_c << "), "
+            << s.counters.safety_violations << " safety violations, " << s.counters.collisions
+            << " collisions, " << s.control.singular_events << " singular events, max speed "
+            << s.max_speed << " m/s";
   if (s.diverged) std::cout << ", DIVERGED: " << s.divergence_reason;
   if (s.interrupted) std::cout << ", INTERRUPTED at t = " << s.t_final << " s";
   std::cout << "\n  -> " << dir.string() << "/\n";
@@ -98,24 +97,20 @@ void run(const RunArgs& a) {
   if (a.threads < 0) throw InputError("command line", "--threads", "must be >= 1 (0: all cores)");
   if (a.format != "csv" && a.format != "npy")
     throw InputError("command line", "--format", "\"" + a.format + "\" is not one of \"csv\", \"npy\"");
-  std::string source;
-  Scenario scenario = load_scenario(a.scenario, a.overrides, source);
-  const std::string name = a.controller.empty() ? scenario.controller : a.controller;
-  std::unique_ptr<Controller> controller =
-      make_controller(name, scenario, a.controller.empty() ? source : "command line");
-  scenario.controller = name;
+  Scenario scenario = resolve_scenario(a.scenario, a.overrides);
+  Model model(std::move(scenario), a.controller, a.controller.empty() ? "" : "command line");
   const std::filesystem::path dir =
-      a.out.empty() ? std::filesystem::path("out") / (scenario.name + "-" + name)
+      a.out.empty() ? std::filesystem::path("out") / (model.scenario().name + "-" + model.scenario().controller)
                     : std::filesystem::path(a.out);
 
   // every check is done: from here on, files are written
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw IoError(dir.string() + ": cannot create directory: " + ec.message());
-  write_json_file(dir / "scenario.json", to_json(scenario));
+  write_json_file(dir / "scenario.json", to_json(model.scenario()));
 
-  const bool uses_barrier = controller->uses_barrier();
-  Simulation sim(std::move(scenario), std::move(controller));
+  const bool uses_barrier = model.controller().uses_barrier();
+  Simulation sim(std::move(model));
   install_interrupt_handlers();
   sim.set_interrupt_flag(&interrupt_requested);
   sim.set_threads(a.threads);

@@ -4,7 +4,10 @@
 
 #include "commands.hpp"
 #include "ftnav/builtin.hpp"
-#include "ftnav/controller.hpp"
+#include "ftnav/controller_registry.hpp"
+#include "ftnav/model.hpp"
+#include "ftnav/output.hpp"
+#include "ftnav/summary.hpp"
 #include "ftnav/scenario_io.hpp"
 
 namespace ftnav::cli {
@@ -14,6 +17,37 @@ struct ShowArgs {
   std::string scenario;
   Overrides overrides;
 };
+
+struct ControllersArgs {
+  bool options = false, counters = false;
+};
+
+const char* type_name(OptionSpec::Type t) {
+  switch (t) {
+    case OptionSpec::Type::number: return "number";
+    case OptionSpec::Type::choice: return "choice";
+    case OptionSpec::Type::boolean: return "boolean";
+  }
+  return "";
+}
+
+// "name<TAB>summary", and with --options each option on a line of its own
+void print_controllers(const ControllersArgs& a) {
+  if (a.counters) return (void)(std::cout << counters_markdown());
+  for (const auto& c : controllers()) {
+    std::cout << c.name << "\t" << c.summary << "\n";
+    if (!a.options) continue;
+    for (const OptionSpec& o : c.options) {
+      std::cout << "    " << o.key << " (" << type_name(o.type) << ", default " << o.default_text;
+      if (o.type == OptionSpec::Type::number) std::cout << ", in [" << format_number(o.lo) << ", " << format_number(o.hi) << "]";
+      if (o.type == OptionSpec::Type::choice) {
+        std::cout << ", one of";
+        for (const auto& x : o.choices) std::cout << " " << x;
+      }
+      std::cout << "): " << o.doc << "\n";
+    }
+  }
+}
 }  // namespace
 
 void add_scenario_commands(CLI::App& app) {
@@ -21,9 +55,11 @@ void add_scenario_commands(CLI::App& app) {
     for (const auto& b : builtin_scenarios()) std::cout << b.name << "\t" << b.summary << "\n";
   });
 
-  app.add_subcommand("controllers", "list the controllers")->callback([] {
-    for (const auto& c : controllers()) std::cout << c.name << "\t" << c.summary << "\n";
-  });
+  auto ctrl = std::make_shared<ControllersArgs>();
+  CLI::App* c = app.add_subcommand("controllers", "list the controllers");
+  c->add_flag("--options", ctrl->options, "also each controller's options: type, default, range, meaning");
+  c->add_flag("--counters", ctrl->counters, "print the table of summary.json's counters instead (docs/outputs.md)");
+  c->callback([ctrl] { print_controllers(*ctrl); });
 
   auto show = std::make_shared<ShowArgs>();
   CLI::App* s = app.add_subcommand(
@@ -31,18 +67,16 @@ void add_scenario_commands(CLI::App& app) {
   s->add_option("SCENARIO", show->scenario, "a scenario file or a built-in name")->required();
   add_override_options(*s, show->overrides);
   s->callback([show] {
-    std::string source;
-    std::cout << to_json(load_scenario(show->scenario, show->overrides, source)).dump(2) << "\n";
+    std::cout << to_json(resolve_scenario(show->scenario, show->overrides)).dump(2) << "\n";
   });
 
   auto file = std::make_shared<std::string>();
   CLI::App* v = app.add_subcommand("validate", "check a scenario file; prints what it resolves to");
   v->add_option("FILE", *file, "a scenario file (or a built-in name)")->required();
   v->callback([file] {
-    std::string source;
-    const Scenario sc = load_scenario(*file, {}, source);
-    make_controller(sc.controller, sc, source);  // the scenario's controller and its options
-    std::cout << source << ": ok: " << sc.N() << " agents, " << sc.M() << " static agents, "
+    const Model model(resolve_scenario(*file));  // the scenario's controller and its options too
+    const Scenario& sc = model.scenario();
+    std::cout << sc.source << ": ok: " << sc.N() << " agents, " << sc.M() << " static agents, "
               << sc.dimension << "D, controller " << sc.controller << "\n";
   });
 }

@@ -67,10 +67,8 @@ void run_suite_command(const SuiteArgs& a) {
 }
 
 void run_compare_command(const SuiteArgs& a) {
-  SuiteCase c{a.name, a.name, a.overrides.settings};
-  if (a.overrides.dt > 0) c.settings.push_back("dt=" + std::to_string(a.overrides.dt));
-  if (a.overrides.t_end > 0) c.settings.push_back("t_end=" + std::to_string(a.overrides.t_end));
-  if (a.overrides.seed >= 0) c.settings.push_back("seed=" + std::to_string(a.overrides.seed));
+  // the overrides as given (typed): --dt 1e-7 stays 1e-7, not a rounded decimal text
+  const SuiteCase c{a.name, a.name, a.overrides};
   const auto results = run_suite({c}, a.controllers, a.jobs, progress_printer(a.quiet));
   const auto rows = summarize(results);
   if (!a.out.empty()) write_table(a.out, results, rows);

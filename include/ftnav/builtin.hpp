@@ -24,12 +24,4 @@ std::optional<nlohmann::json> builtin_document(const std::string& name);
 /// the file name or "built-in NAME" for error messages. Throws InputError if neither exists.
 nlohmann::json load_document(const std::string& name_or_path, std::string& source);
 
-namespace detail {
-struct EmbeddedScenario {
-  const char* name;
-  const char* json;
-};
-const std::vector<EmbeddedScenario>& embedded_scenarios();
-}  // namespace detail
-
 }  // namespace ftnav

@@ -1,4 +1,4 @@
-// The scenario: everything that stays constant during a run (MATH.md "Model").
+// The scenario: everything that stays constant during a run (docs/theory.md, "Model").
 //
 // A Scenario is made once (from a file, a built-in name or code) and never changes while a
 // run goes on; the State (state.hpp) is what changes. Units: lengths in m, times in s,
@@ -29,6 +29,7 @@ struct Params {
 struct Scenario {
   std::string name;         ///< short name, used in output directory names
   std::string note;         ///< free text: where the scenario comes from, what was chosen
+  std::string source;       ///< where it was read (a file, "built-in NAME"), for messages only
   int dimension = 2;        ///< n = 2 (disk) or 3 (ball)
   double R = 98.0;          ///< workspace radius [m]; the workspace is centred at the origin
   std::uint64_t seed = 1;   ///< seed of every random choice (generators, perturbations)

@@ -6,7 +6,9 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "ftnav/scenario.hpp"
 
@@ -26,7 +28,23 @@ nlohmann::json parse_json(const std::string& text, const std::string& source);
 /// Applies one "KEY=VALUE" setting to a document. KEY is a field of the document, a dotted
 /// path into it ("generator.count") or, if neither, a controller option ("options.KEY").
 /// VALUE is read as JSON (10, 1e-3, true, "x", [1,2]) and otherwise taken as a string.
-void apply_setting(nlohmann::json& doc, const std::string& setting);
+/// Returns the field path it set ("generator.count", "options.kappa").
+std::string apply_setting(nlohmann::json& doc, const std::string& setting);
+
+/// Changes to a scenario document made before it is resolved: the command line's --dt,
+/// --t-end, --seed (typed, unset: keep the document's) and --set settings, in that order.
+struct Overrides {
+  std::optional<double> dt;            ///< [s]
+  std::optional<double> t_end;         ///< [s]
+  std::optional<long long> seed;
+  std::vector<std::string> settings;   ///< "KEY=VALUE", as apply_setting
+};
+
+/// The one way in: the document of `name_or_path` (a file, else a built-in name), the
+/// overrides applied, checked and resolved. Each value is checked once, where the document
+/// is read; a problem with an overridden value names the override ("command line: --dt: ...",
+/// "--set: k1: ..."), any other the document. Throws InputError / IoError.
+Scenario resolve_scenario(const std::string& name_or_path, const Overrides& overrides = {});
 
 /// The fence of paper section II: M static agents of radius `radius` evenly spread on the
 /// circle (2D) or sphere (3D) of radius R. M = count if count >= 0, else the smallest M for

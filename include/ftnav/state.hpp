@@ -1,19 +1,100 @@
-// The mutable state of a run: what step() reads and writes (scenario.hpp is constant).
+// The mutable data of a run (MuJoCo's mjData): everything step() reads and writes. The model
+// (model.hpp: the scenario and its controller) is constant; a State belongs to one model and
+// is made for it by init() (step.hpp). Per-agent arrays are (N) or (N x dimension),
+// agent-major, agent i at [i * dimension, (i + 1) * dimension).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
 #include <vector>
+
+#include "ftnav/counters.hpp"
 
 namespace ftnav {
 
+/// A controller's per-run data: its memory between steps (deadlock windows) and its scratch.
+/// Each controller that needs one derives its own from ControllerWorkspaceOf (below), which
+/// makes it copyable with the state (Controller::make_workspace).
+class ControllerWorkspace {
+ public:
+  virtual ~ControllerWorkspace() = default;
+  virtual std::unique_ptr<ControllerWorkspace> clone() const = 0;
+};
+
+/// The base of a controller's workspace type W: clone() copies W.
+template <class W>
+class ControllerWorkspaceOf : public ControllerWorkspace {
+ public:
+  std::unique_ptr<ControllerWorkspace> clone() const override {
+    return std::make_unique<W>(static_cast<const W&>(*this));
+  }
+};
+
+/// An owning pointer to a controller's workspace that copies what it points to, so that a
+/// State copies as a value (its controller memory included).
+class WorkspacePtr {
+ public:
+  WorkspacePtr() = default;
+  WorkspacePtr(std::unique_ptr<ControllerWorkspace> p) : p_(std::move(p)) {}  // NOLINT: implicit on purpose
+  WorkspacePtr(const WorkspacePtr& o) : p_(o.p_ ? o.p_->clone() : nullptr) {}
+  WorkspacePtr(WorkspacePtr&&) noexcept = default;
+  WorkspacePtr& operator=(const WorkspacePtr& o) {
+    if (this != &o) p_ = o.p_ ? o.p_->clone() : nullptr;
+    return *this;
+  }
+  WorkspacePtr& operator=(WorkspacePtr&&) noexcept = default;
+  ControllerWorkspace* get() const { return p_.get(); }
+
+ private:
+  std::unique_ptr<ControllerWorkspace> p_;
+};
+
+/// Output of the neighbour stage, for each kinetic agent i in [0, N).
+struct Neighborhood {
+  std::vector<std::size_t> nearest;  ///< (N) index j of the nearest agent: kinetic j < N,
+                                     ///< static j - N; ties to the lowest index
+  std::vector<double> distance;      ///< (N) ||x_i - x_j|| [m]
+};
+
 struct State {
+  // the configuration at time t (what a controller reads)
   double t = 0.0;            ///< time [s]
   std::int64_t steps = 0;    ///< integration steps taken so far
   std::vector<double> x;     ///< (N x dimension) positions x_i(t) [m]
   std::vector<double> v;     ///< (N x dimension) velocity applied over the last step [m/s]
                              ///< (0 before the first); the sensed v_j of the paper's model
   std::vector<std::uint8_t> arrived;  ///< (N) 1 once agent i is within goal_tolerance of tau_i
+
+  // what the stages derive at x (t): neighbours, the barrier, the next velocity
+  Neighborhood neighborhood;   ///< nearest agent of each kinetic agent at x
+  std::vector<double> barrier; ///< (N) B_i(x) (paper eq. 4); empty if the controller has none
+  std::vector<double> velocity;  ///< (N x dimension) v_k: what the next step applies from x [m/s]
+  double min_distance_now = std::numeric_limits<double>::infinity();  ///< min pair distance at x [m]
+
+  // the run's record so far
+  std::vector<double> barrier_prev;  ///< (N) B_i at the last state; NaN for agents arrived then
+  std::vector<double> arrival_time;  ///< (N) [s], NaN until arrived
+  std::vector<double> path_length;   ///< (N) [m]
+  std::vector<std::uint8_t> left;    ///< (N) 1 once agent i was farther than R from the centre
+  std::size_t arrived_count = 0;
+  double min_distance = std::numeric_limits<double>::infinity();  ///< over every state so far [m]
+  double max_speed = 0.0;            ///< largest ||v_i|| commanded to a moving agent [m/s]
+  double dt_min = std::numeric_limits<double>::infinity();  ///< shortest accepted step [s]
+  bool full_steps_only = true;       ///< no step was shortened so far (then t = steps dt exactly)
+  RunCounters counters;
+  ControlStats control;              ///< the controller's counters
+  std::string stop_reason;           ///< empty while running; "all arrived", "t_end", "diverged",
+                                     ///< "uncertifiable step", "interrupted"
+  std::string stop_detail;           ///< why it diverged, or which pair could not be certified
+  double wall_seconds = 0.0;         ///< time spent in Simulation::run(), 0 when stepped by hand
+
+  /// The controller's memory between steps and its scratch (Controller::make_workspace).
+  WorkspacePtr controller;
+
+  bool stopped() const { return !stop_reason.empty(); }
 };
 
 }  // namespace ftnav

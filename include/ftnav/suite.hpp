@@ -10,15 +10,19 @@
 #include <string>
 #include <vector>
 
+#include "ftnav/scenario_io.hpp"
 #include "ftnav/summary.hpp"
 
 namespace ftnav {
 
 struct SuiteCase {
-  std::string group;                  ///< row of the table, e.g. "random-20"
-  std::string scenario;               ///< a built-in name or a file
-  std::vector<std::string> settings;  ///< KEY=VALUE, as `ftnav run --set`
+  std::string group;     ///< row of the table, e.g. "random-20"
+  std::string scenario;  ///< a built-in name or a file
+  Overrides overrides;   ///< as `ftnav run --set/--dt/--t-end/--seed`
 };
+
+/// The overrides as one line of text for the tables: "R=98 t_end=120", "dt=1.2345e-4".
+std::string describe(const Overrides& o);
 
 struct SuiteInfo {
   std::string name, summary;
@@ -36,7 +40,7 @@ struct CaseResult {
   Summary summary;
   std::vector<double> straight_line_of;  ///< (N) ||start_i - goal_i|| [m]
   /// every agent arrived and no pair ever came closer than d_c
-  bool success() const { return summary.all_arrived && summary.safety.safety_violations == 0; }
+  bool success() const { return summary.all_arrived && summary.counters.safety_violations == 0; }
 };
 
 /// Runs every controller on every case (record nothing), `jobs` cases at a time (0: one per
@@ -50,11 +54,11 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
 struct GroupRow {
   std::string controller, group;
   std::size_t cases = 0, successes = 0;
-  std::int64_t safety_violations = 0, collisions = 0, singular_events = 0;
-  std::size_t diverged = 0, all_arrived = 0, left_workspace = 0;
+  std::size_t diverged = 0, all_arrived = 0;
+  std::size_t left_workspace = 0;  ///< cases in which some agent left the workspace
   std::size_t uncertifiable = 0;   ///< cases stopped by an uncertifiable step
-  std::int64_t deadlocks_detected = 0, deadlocks_resolved = 0;
-  std::int64_t rejected_steps = 0, infeasible_events = 0;
+  RunCounters counters;            ///< summed over the cases
+  ControlStats control;            ///< summed over the cases
   double median_makespan = 0.0, max_makespan = 0.0;  ///< over cases where all arrived; NaN if none
   double min_distance = 0.0;       ///< [m], over all cases
   double path_ratio = 0.0;         ///< sum of path lengths / sum of straight lines, arrived agents

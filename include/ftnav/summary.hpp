@@ -7,19 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "ftnav/controller.hpp"
+#include "ftnav/counters.hpp"
 
 namespace ftnav {
-
-/// Safety and effort counters accumulated over every evaluated state of a run.
-struct SafetyCounters {
-  double min_distance = std::numeric_limits<double>::infinity();  ///< [m]
-  std::int64_t safety_violations = 0;  ///< pair-states with distance < d_c
-  std::int64_t collisions = 0;         ///< pair-states with distance < sum of radii
-  std::int64_t barrier_increases = 0;  ///< steps in which some B_i of a moving agent grew
-  double max_speed = 0.0;              ///< largest ||v_i|| commanded [m/s]
-  std::int64_t left_workspace = 0;     ///< agents that were ever farther than R from the centre
-};
 
 struct AgentOutcome {
   double arrival_time;  ///< [s], NaN if it never arrived
@@ -37,19 +27,18 @@ struct Summary {
   bool all_arrived = false;
   double makespan = std::numeric_limits<double>::quiet_NaN();  ///< NaN unless all arrived
   double d_c = 0.0;
-  SafetyCounters safety;
-  std::int64_t singular_events = 0;
-  std::int64_t infeasible_events = 0;  ///< agent-steps whose QP was infeasible (fallback used)
+  double min_distance = std::numeric_limits<double>::infinity();  ///< over every state of the run [m]
+  double max_speed = 0.0;         ///< largest ||v_i|| commanded to a moving agent [m/s]
+  RunCounters counters;           ///< safety violations, collisions, ..., rejected steps
+  ControlStats control;           ///< the controller's counters
   bool diverged = false;
   std::string divergence_reason;  ///< empty unless diverged
   std::string stop_reason;        ///< "all arrived", "t_end", "diverged", "uncertifiable step",
                                   ///< "interrupted"
   std::string uncertifiable_reason;  ///< which pair could not be certified, when that stopped it
-  ControlStats control;           ///< the controller's counters
   bool certified = false;         ///< steps were certified
   bool interrupted = false;       ///< stopped by SIGINT/SIGTERM before the end
   std::string integrator;         ///< "euler" or "rk45"
-  std::int64_t rejected_steps = 0;  ///< proposed steps rejected by the certification (halved)
   double dt_min = 0.0;            ///< shortest accepted step [s]
   double wall_seconds = 0.0;
   double agent_steps_per_second = 0.0;
@@ -58,5 +47,9 @@ struct Summary {
 
 /// summary.json, fields in a reading order.
 nlohmann::ordered_json to_json(const Summary& s);
+
+/// The Markdown table of summary.json's counters (counters.hpp's tables), as docs/outputs.md
+/// holds it: `| counter | meaning |`, the step's counters, then the controller's.
+std::string counters_markdown();
 
 }  // namespace ftnav

@@ -21,14 +21,8 @@
 #include <string>
 #include <vector>
 
-#include "ftnav/builtin.hpp"
-#include "ftnav/controller.hpp"
-#include "ftnav/error.hpp"
-#include "ftnav/neighbors.hpp"
-#include "ftnav/scenario.hpp"
-#include "ftnav/scenario_io.hpp"
-#include "ftnav/simulation.hpp"
-#include "ftnav/summary.hpp"
+#include "ftnav/ftnav.hpp"
+#include "neighbors.hpp"  // private to the library: the grid, for nearest()
 
 namespace py = pybind11;
 
@@ -81,10 +75,9 @@ py::dict params_dict(const ftnav::Params& p) {
 
 // A scenario document (a file or a built-in name) with "KEY=VALUE" settings applied in order.
 Scenario load_scenario(const std::string& name_or_path, const std::vector<std::string>& settings) {
-  std::string source;
-  nlohmann::json doc = ftnav::load_document(name_or_path, source);
-  for (const auto& s : settings) ftnav::apply_setting(doc, s);
-  return ftnav::scenario_from_json(doc, source);
+  ftnav::Overrides o;
+  o.settings = settings;
+  return ftnav::resolve_scenario(name_or_path, o);
 }
 
 Scenario scenario_from_json_text(const std::string& text, const std::string& source) {
@@ -94,11 +87,29 @@ Scenario scenario_from_json_text(const std::string& text, const std::string& sou
 // The Python-side Simulation: the C++ one made for a scenario and a controller name.
 std::unique_ptr<Simulation> make_simulation(const Scenario& scenario,
                                             const std::optional<std::string>& controller) {
-  Scenario s = scenario;
-  const std::string name = controller.value_or(s.controller);
-  auto c = ftnav::make_controller(name, s, controller ? "controller" : s.name);
-  s.controller = name;
-  return std::make_unique<Simulation>(std::move(s), std::move(c));
+  return std::make_unique<Simulation>(
+      ftnav::Model(scenario, controller.value_or(""), controller ? "controller" : scenario.name));
+}
+
+const char* type_name(ftnav::OptionSpec::Type t) {
+  switch (t) {
+    case ftnav::OptionSpec::Type::number: return "number";
+    case ftnav::OptionSpec::Type::choice: return "choice";
+    case ftnav::OptionSpec::Type::boolean: return "boolean";
+  }
+  return "";
+}
+
+// one controller option as a dict: key, type, default, doc, and range or choices
+py::dict option_dict(const ftnav::OptionSpec& o) {
+  py::dict d;
+  d["key"] = o.key;
+  d["type"] = type_name(o.type);
+  d["default"] = o.default_text;
+  d["doc"] = o.doc;
+  if (o.type == ftnav::OptionSpec::Type::number) d["range"] = py::make_tuple(o.lo, o.hi);
+  if (o.type == ftnav::OptionSpec::Type::choice) d["choices"] = o.choices;
+  return d;
 }
 
 // Steps until the run stops or max_steps more steps were taken (-1: no limit), without the GIL.
@@ -270,11 +281,18 @@ PYBIND11_MODULE(_ftnav, m) {
       py::dict d;
       d["name"] = c.name;
       d["summary"] = c.summary;
-      d["options"] = c.options;
+      py::list keys, specs;
+      for (const auto& o : c.options) {
+        keys.append(o.key);
+        specs.append(option_dict(o));
+      }
+      d["options"] = keys;
+      d["option_specs"] = specs;
       out.append(d);
     }
     return out;
-  }, "every controller: a list of {name, summary, options}");
+  }, "every controller: a list of {name, summary, options (keys), option_specs (key, type, default, doc, "
+     "range or choices)}");
 
   m.def("scenarios", [] {
     py::list out;
@@ -283,8 +301,9 @@ PYBIND11_MODULE(_ftnav, m) {
   }, "the built-in scenarios: a list of (name, summary)");
 
   py::class_<Simulation>(m, "Simulation",
-                         "A run of one controller on one scenario (explicit Euler, dt of the "
-                         "scenario). The state starts at the scenario's starts, t = 0.")
+                         "A run of one controller on one scenario (the scenario's integrator and dt; "
+                         "certified steps where the scenario or controller asks). The state starts "
+                         "at the scenario's starts, t = 0.")
       .def(py::init(&make_simulation), py::arg("scenario"), py::arg("controller") = py::none())
       .def("step", &Simulation::step,
            "one step of dt; False (and nothing done) once the run has stopped")
@@ -309,7 +328,7 @@ PYBIND11_MODULE(_ftnav, m) {
           "v",
           [](py::object self) {
             auto& sim = self.cast<const Simulation&>();
-            const auto v = sim.velocity();
+            const auto& v = sim.state().velocity;
             const auto dim = static_cast<std::size_t>(sim.scenario().dimension);
             return view(v.data(), v.size() / dim, dim, self);
           },
@@ -318,7 +337,7 @@ PYBIND11_MODULE(_ftnav, m) {
           "B",
           [](py::object self) -> py::object {
             auto& sim = self.cast<const Simulation&>();
-            const auto b = sim.barrier();
+            const auto& b = sim.state().barrier;
             if (!sim.controller().uses_barrier()) return py::none();
             return view(b.data(), b.size(), 0, self);
           },
@@ -334,8 +353,8 @@ PYBIND11_MODULE(_ftnav, m) {
       .def_property_readonly("t", [](const Simulation& s) { return s.state().t; }, "time [s]")
       .def_property_readonly("steps", [](const Simulation& s) { return s.state().steps; })
       .def_property_readonly("stopped", &Simulation::stopped)
-      .def_property_readonly("arrived_count", &Simulation::arrived_count)
-      .def_property_readonly("min_distance", &Simulation::min_distance_now,
+      .def_property_readonly("arrived_count", [](const Simulation& s) { return s.state().arrived_count; })
+      .def_property_readonly("min_distance", [](const Simulation& s) { return s.state().min_distance_now; },
                              "smallest distance between agent centres at x [m]")
       .def_property_readonly("controller", [](const Simulation& s) { return std::string(s.controller().name()); })
       .def_property_readonly(

@@ -30,8 +30,10 @@
 #include <cmath>
 #include <vector>
 
-#include "controllers/registry.hpp"
+#include "ftnav/controller_registry.hpp"
+#include "ftnav/output.hpp"
 #include "ftnav/vec.hpp"
+#include "neighbors.hpp"
 #include "parallel.hpp"
 
 namespace ftnav {
@@ -47,27 +49,39 @@ struct ApfOptions {
   double max_speed = 5.0;          ///< speed limit [m/s], > 0
 };
 
+// scratch of one run
+struct ApfWorkspace final : ControllerWorkspaceOf<ApfWorkspace> {
+  PerThread<std::vector<std::size_t>> neighbours;  ///< per thread: agents within d_c + rho0
+  ThreadStats thread_stats;                         ///< counters of each thread during compute()
+};
+
 class Apf final : public Controller {
  public:
-  Apf(const Params& p, const ApfOptions& o) : p_(p), o_(o) {}
+  explicit Apf(const ApfOptions& o) : o_(o) {}
   std::string_view name() const override { return "apf"; }
   bool uses_barrier() const override { return false; }
+  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const override {
+    return std::make_unique<ApfWorkspace>();
+  }
 
-  void compute(const ControlInput& in, std::span<double> v, ControlStats& stats) override {
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, v, stats); });
+  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
+               ControlStats& stats) const override {
+    auto& w = static_cast<ApfWorkspace&>(*ws);
+    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
   }
 
  private:
   template <int D>
-  void run(const ControlInput& in, std::span<double> v, ControlStats& stats) {
+  void run(const ControlInput& in, ApfWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
+    const Params& p = s.params;
     // every agent from the state at t alone: split over the threads, each with its own
     // scratch and counters
-    scratch_.prepare();
-    thread_stats_.reset();
+    w.neighbours.prepare();
+    w.thread_stats.reset();
     parallel_for(s.N(), [&](std::size_t i) {
-      std::vector<std::size_t>& neighbours_ = scratch_.mine();
-      ControlStats& stats = thread_stats_.mine();
+      std::vector<std::size_t>& neighbours_ = w.neighbours.mine();
+      ControlStats& stats = w.thread_stats.mine();
       auto out = row<D>(v.data(), i);
       if (in.state.arrived[i]) {
         out.setZero();
@@ -80,12 +94,12 @@ class Apf final : public Controller {
       // attraction: quadratic within d*, conic beyond, never past the goal in one step
       Vec<D> u = dist <= o_.attractive_radius ? Vec<D>(-o_.k_att * e)
                                               : Vec<D>(-o_.k_att * o_.attractive_radius / dist * e);
-      const double pull = u.norm(), pull_cap = dist / p_.dt;
+      const double pull = u.norm(), pull_cap = dist / p.dt;
       if (pull > pull_cap) u *= pull_cap / pull;
 
       // repulsion from every agent with clearance below rho0, summed in index order
       neighbours_.clear();
-      in.grid.for_each_within(x_i.data(), p_.d_c + o_.rho0, [&](std::size_t j, double) {
+      in.grid.for_each_within(x_i.data(), p.d_c + o_.rho0, [&](std::size_t j, double) {
         if (j != i) neighbours_.push_back(j);
       });
       std::sort(neighbours_.begin(), neighbours_.end());
@@ -96,7 +110,7 @@ class Apf final : public Controller {
           ++stats.singular_events;
           continue;
         }
-        const double rho = std::max(d - p_.d_c, o_.rho_floor);
+        const double rho = std::max(d - p.d_c, o_.rho_floor);
         if (rho >= o_.rho0) continue;
         u += o_.k_rep * (1.0 / rho - 1.0 / o_.rho0) / (rho * rho) / d * dx;
       }
@@ -105,26 +119,36 @@ class Apf final : public Controller {
       if (speed > o_.max_speed) u *= o_.max_speed / speed;
       out = u;
     });
-    thread_stats_.sum_into(stats);
+    w.thread_stats.sum_into(stats);
   }
 
-  Params p_;
   ApfOptions o_;
-  PerThread<std::vector<std::size_t>> scratch_;  ///< per thread: agents within d_c + rho0
-  ThreadStats thread_stats_;                      ///< counters of each thread during compute()
 };
 
 }  // namespace
 
-std::unique_ptr<Controller> make_apf(const Scenario& s, const OptionReader& options) {
-  ApfOptions o;
-  o.k_att = options.number("k_att", o.k_att, 1e-9, 1e9);
-  o.max_speed = options.number("max_speed", o.max_speed, 1e-9, 1e9);
-  o.attractive_radius = options.number("attractive_radius", o.max_speed / o.k_att, 1e-9, 1e12);
-  o.k_rep = options.number("k_rep", o.k_rep, 0.0, 1e12);
-  o.rho_floor = options.number("rho_floor", o.rho_floor, 1e-12, 1e6);
-  o.rho0 = options.number("rho0", s.params.d_c, o.rho_floor * (1.0 + 1e-9), 1e6);
-  return std::make_unique<Apf>(s.params, o);
+ControllerInfo controller_apf() {
+  using O = OptionSpec;
+  return {"apf",
+          "artificial potential field (Khatib 1986): attraction to the goal, repulsion within rho0",
+          {O::number("k_att", "1", 1e-9, 1e9, "[1/s] attractive gain"),
+           O::number("attractive_radius", "max_speed / k_att", 1e-9, 1e12, "[m] d*: quadratic inside, conic outside"),
+           O::number("k_rep", "1", 0.0, 1e12, "[m^4/s] repulsive gain"),
+           O::number("rho0", "d_c", 0.0, 1e6, "[m] influence clearance, > rho_floor"),
+           O::number("rho_floor", "1e-3", 1e-12, 1e6, "[m] smallest clearance used in the repulsion"),
+           O::number("max_speed", "5", 1e-9, 1e9, "[m/s] speed limit")},
+          [](const Scenario& s, const OptionReader& options) {
+            ApfOptions o;
+            o.k_att = options.number("k_att", o.k_att);
+            o.max_speed = options.number("max_speed", o.max_speed);
+            o.attractive_radius = options.number("attractive_radius", o.max_speed / o.k_att);
+            o.k_rep = options.number("k_rep", o.k_rep);
+            o.rho_floor = options.number("rho_floor", o.rho_floor);
+            o.rho0 = options.number("rho0", s.params.d_c);
+            if (!(o.rho0 >= o.rho_floor * (1.0 + 1e-9)))
+              options.fail("rho0", "must be greater than rho_floor = " + format_number(o.rho_floor));
+            return std::make_unique<Apf>(o);
+          }};
 }
 
 }  // namespace ftnav

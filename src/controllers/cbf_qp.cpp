@@ -89,10 +89,12 @@
 #include <numbers>
 #include <vector>
 
-#include "controllers/registry.hpp"
-#include "controllers/rotation.hpp"
-#include "controllers/small_qp.hpp"
+#include "ftnav/controller_registry.hpp"
+#include "ftnav/output.hpp"
+#include "solvers/rotation.hpp"
+#include "solvers/small_qp.hpp"
 #include "ftnav/vec.hpp"
+#include "neighbors.hpp"
 #include "parallel.hpp"
 
 namespace ftnav {
@@ -172,42 +174,72 @@ SpeedPolytope<D> speed_polytope(double radius) {
   return P;
 }
 
+/// Deadlock bookkeeping of one agent.
+struct Memory {
+  double check_time = std::numeric_limits<double>::quiet_NaN();  ///< [s] start of the window
+  double check_error = 0.0;   ///< [m] distance to the goal then
+  double detour_until = 0.0;  ///< [s] detouring while t < detour_until
+  bool detoured = false;      ///< detected and not yet resolved
+  double detour_angle = 0.0;  ///< [deg] turn of the current detour, (0, 180)
+  std::uint64_t detours = 0;  ///< detours of this agent so far
+};
+
+/// cbf-qp's memory between steps (deadlock windows) and its scratch.
+struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
+  explicit CbfQpWorkspace(std::size_t n) : memory(n) {}
+  std::vector<Memory> memory;  ///< (N) deadlock bookkeeping
+  struct Scratch {
+    std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
+    std::vector<double> A;                ///< constraint rows, column-major (m x D)
+    std::vector<double> b;                ///< bounds (m)
+    SmallQp qp, qp_limited;               ///< the certificate's QP, and with the speed limit
+  };
+  PerThread<Scratch> scratch;  ///< per thread
+  ThreadStats thread_stats;    ///< counters of each thread during compute()
+};
+
 class CbfQp final : public Controller {
  public:
-  CbfQp(const Params& p, const CbfOptions& o)
-      : p_(p), o_(o), polygon2_(speed_polytope<2>(o.max_speed)), polygon3_(speed_polytope<3>(o.max_speed)) {}
+  explicit CbfQp(const CbfOptions& o)
+      : o_(o), polygon2_(speed_polytope<2>(o.max_speed)), polygon3_(speed_polytope<3>(o.max_speed)) {}
   std::string_view name() const override { return "cbf-qp"; }
   bool uses_barrier() const override { return false; }
+  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario& s) const override {
+    return std::make_unique<CbfQpWorkspace>(s.N());
+  }
 
-  void compute(const ControlInput& in, std::span<double> v, ControlStats& stats) override {
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, v, stats); });
+  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
+               ControlStats& stats) const override {
+    auto& w = static_cast<CbfQpWorkspace&>(*ws);
+    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
   }
 
  private:
   // beta(h) [m^2/s] of the certificate, with the discrete-time cap for h >= 0
-  double beta(double h) const {
+  double beta(double h, double dt) const {
     const double b = o_.gamma * (h < 0.0 ? -1.0 : 1.0) * std::pow(std::abs(h), o_.exponent);
-    return (o_.discrete_guard && h >= 0.0) ? std::min(b, h / p_.dt) : b;
+    return (o_.discrete_guard && h >= 0.0) ? std::min(b, h / dt) : b;
   }
 
   template <int D>
-  void run(const ControlInput& in, std::span<double> v, ControlStats& stats) {
+  void run(const ControlInput& in, CbfQpWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
+    const Params& p = s.params;
     const std::size_t n = s.N();
     const SpeedPolytope<D>& poly = [&]() -> const SpeedPolytope<D>& {
       if constexpr (D == 2) return polygon2_; else return polygon3_;
     }();
-    if (memory_.size() != n) memory_.assign(n, Memory{});
-    if (o_.deadlock_window > 0.0 && !in.intermediate) update_deadlocks<D>(in, stats);
+    if (o_.deadlock_window > 0.0 && !in.intermediate) update_deadlocks<D>(in, w.memory, stats);
+    const std::vector<Memory>& memory = w.memory;
     // every agent's QP from the state at t alone: split over the threads, each with its own
     // scratch and counters
-    scratch_.prepare();
-    thread_stats_.reset();
+    w.scratch.prepare();
+    w.thread_stats.reset();
     parallel_for(n, [&](std::size_t i) {
-      Scratch& sc = scratch_.mine();
+      CbfQpWorkspace::Scratch& sc = w.scratch.mine();
       std::vector<std::size_t>& neighbours_ = sc.neighbours;
 
-      ControlStats& stats = thread_stats_.mine();
+      ControlStats& stats = w.thread_stats.mine();
       auto out = row<D>(v.data(), i);
       if (in.state.arrived[i]) {
         out.setZero();
@@ -218,12 +250,12 @@ class CbfQp final : public Controller {
 
       // nominal: k_nom (tau_i - x_i), at most max_speed and the remaining distance per step
       Vec<D> u_nom = o_.k_nom * e;
-      const double cap = std::min(o_.max_speed, e.norm() / p_.dt), un = u_nom.norm();
+      const double cap = std::min(o_.max_speed, e.norm() / p.dt), un = u_nom.norm();
       if (un > cap) u_nom *= cap / un;
       // deadlock detour: the nominal turned by this detour's angle to the left, same magnitude
-      if (memory_[i].detour_until > in.state.t && un > 0.0) {
+      if (memory[i].detour_until > in.state.t && un > 0.0) {
         const Vec<D> dir = e / e.norm();
-        const double a = memory_[i].detour_angle * std::numbers::pi / 180.0;
+        const double a = memory[i].detour_angle * std::numbers::pi / 180.0;
         u_nom = u_nom.norm() * (std::cos(a) * dir + std::sin(a) * left_of<D>(dir));
       }
 
@@ -243,10 +275,10 @@ class CbfQp final : public Controller {
       for (Eigen::Index k = 0; k < m; ++k) {
         const std::size_t j = neighbours_[static_cast<std::size_t>(k)];
         const Vec<D> dx = x_i - row<D>(agent_position(s, in.state, j), 0);
-        const double h = dx.squaredNorm() - p_.d_c * p_.d_c;
+        const double h = dx.squaredNorm() - p.d_c * p.d_c;
         const double rho = (j < n && !in.state.arrived[j]) ? 0.5 : 1.0;
         A_.row(k) = -2.0 * dx.transpose();
-        b_[k] = rho * beta(h);
+        b_[k] = rho * beta(h, p.dt);
       }
 
       // 1. the certificate alone: exact whenever its solution is within the speed limit
@@ -275,17 +307,17 @@ class CbfQp final : public Controller {
         out = r.u();
       }
     });
-    thread_stats_.sum_into(stats);
+    w.thread_stats.sum_into(stats);
   }
 
   // Deadlock bookkeeping, once per step (not at intermediate stages): every W seconds each
   // moving agent must have made kProgressFraction of the nominal's progress, else it detours.
   template <int D>
-  void update_deadlocks(const ControlInput& in, ControlStats& stats) {
+  void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
     const Scenario& s = in.scenario;
     const double t = in.state.t, W = o_.deadlock_window;
     for (std::size_t i = 0; i < s.N(); ++i) {
-      Memory& m = memory_[i];
+      Memory& m = memory[i];
       const double err = (row<D>(in.state.x.data(), i) - row<D>(s.goal.data(), i)).norm();
       if (in.state.arrived[i]) {
         if (m.detoured) ++stats.deadlocks_resolved;
@@ -325,45 +357,42 @@ class CbfQp final : public Controller {
     }
   }
 
-  struct Memory {
-    double check_time = std::numeric_limits<double>::quiet_NaN();  ///< [s] start of the window
-    double check_error = 0.0;   ///< [m] distance to the goal then
-    double detour_until = 0.0;  ///< [s] detouring while t < detour_until
-    bool detoured = false;      ///< detected and not yet resolved
-    double detour_angle = 0.0;  ///< [deg] turn of the current detour, (0, 180)
-    std::uint64_t detours = 0;  ///< detours of this agent so far
-  };
-
-  Params p_;
   CbfOptions o_;
-  std::vector<Memory> memory_;           ///< (N) deadlock bookkeeping
   SpeedPolytope<2> polygon2_;
   SpeedPolytope<3> polygon3_;
-  struct Scratch {
-    std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
-    std::vector<double> A;                ///< constraint rows, column-major (m x D)
-    std::vector<double> b;                ///< bounds (m)
-    SmallQp qp, qp_limited;               ///< the certificate's QP, and with the speed limit
-  };
-  PerThread<Scratch> scratch_;  ///< per thread
-  ThreadStats thread_stats_;    ///< counters of each thread during compute()
 };
 
 }  // namespace
 
-std::unique_ptr<Controller> make_cbf_qp(const Scenario& s, const OptionReader& options) {
-  CbfOptions o;
-  o.k_nom = options.number("k_nom", o.k_nom, 1e-9, 1e9);
-  o.max_speed = options.number("max_speed", o.max_speed, 1e-9, 1e9);
-  o.gamma = options.number("gamma", o.gamma, 1e-12, 1e12);
-  o.exponent = options.number("exponent", o.exponent, 1e-3, 10.0);
-  o.sensing_radius = options.number("sensing_radius", 5.0 * s.params.d_c, s.params.d_c, 1e9);
-  o.discrete_guard = options.boolean("discrete_guard", o.discrete_guard);
-  o.deadlock_window = options.number("deadlock_window", o.deadlock_window, 0.0, 1e9);
-  o.detour_angle = options.number("detour_angle", o.detour_angle, 1e-9, 180.0 - 1e-9);
-  o.detour_spread = options.number("detour_spread", o.detour_spread, 0.0, 180.0);
-  o.seed = s.seed;
-  return std::make_unique<CbfQp>(s.params, o);
+ControllerInfo controller_cbf_qp() {
+  using O = OptionSpec;
+  return {"cbf-qp",
+          "safety barrier certificates (Wang, Ames, Egerstedt 2017): per-agent QP, -2 dx^T u <= gamma h^3",
+          {O::number("k_nom", "1", 1e-9, 1e9, "[1/s] nominal gain: u_nom = k_nom (tau_i - x_i)"),
+           O::number("max_speed", "5", 1e-9, 1e9, "[m/s] speed limit"),
+           O::number("gamma", "100", 1e-12, 1e12, "[m^(2-2p)/s] barrier gain"),
+           O::number("exponent", "3", 1e-3, 10.0, "p in beta(h) = gamma sign(h) |h|^p"),
+           O::number("sensing_radius", "5 d_c", 0.0, 1e9, "[m] neighbours within this centre distance, >= d_c"),
+           O::boolean("discrete_guard", true, "beta(h) = min(gamma h^p, h / dt) for h >= 0: no step across h = 0"),
+           O::number("deadlock_window", "1", 0.0, 1e9, "[s] window of the progress check; 0: no deadlock detours"),
+           O::number("detour_angle", "90", 1e-9, 180.0 - 1e-9, "[deg] centre of the detour's turn of the nominal"),
+           O::number("detour_spread", "90", 0.0, 180.0, "[deg] half-width of the turn's uniform spread")},
+          [](const Scenario& s, const OptionReader& options) {
+            CbfOptions o;
+            o.k_nom = options.number("k_nom", o.k_nom);
+            o.max_speed = options.number("max_speed", o.max_speed);
+            o.gamma = options.number("gamma", o.gamma);
+            o.exponent = options.number("exponent", o.exponent);
+            o.sensing_radius = options.number("sensing_radius", 5.0 * s.params.d_c);
+            if (o.sensing_radius < s.params.d_c)
+              options.fail("sensing_radius", "must be at least d_c = " + format_number(s.params.d_c));
+            o.discrete_guard = options.boolean("discrete_guard", o.discrete_guard);
+            o.deadlock_window = options.number("deadlock_window", o.deadlock_window);
+            o.detour_angle = options.number("detour_angle", o.detour_angle);
+            o.detour_spread = options.number("detour_spread", o.detour_spread);
+            o.seed = s.seed;
+            return std::make_unique<CbfQp>(o);
+          }};
 }
 
 }  // namespace ftnav

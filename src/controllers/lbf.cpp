@@ -16,12 +16,14 @@
 // agent with a fixed rotational sense, with the clearance still hard.
 #include <cmath>
 
-#include "controllers/neighbor_order.hpp"
-#include "controllers/task_levels.hpp"
-#include "controllers/projection.hpp"
-#include "controllers/registry.hpp"
-#include "controllers/rotation.hpp"
+#include "solvers/neighbor_order.hpp"
+#include "solvers/task_levels.hpp"
+#include "solvers/projection.hpp"
+#include "ftnav/controller_registry.hpp"
+#include "ftnav/output.hpp"
+#include "solvers/rotation.hpp"
 #include "ftnav/barrier.hpp"
+#include "neighbors.hpp"
 #include "parallel.hpp"
 
 namespace ftnav {
@@ -40,38 +42,63 @@ struct LbfOptions {
 
 constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projection.hpp: kMaxRows)
 
+/// Deadlock bookkeeping of one agent.
+struct Memory {
+  double check_time = std::numeric_limits<double>::quiet_NaN();  ///< [s] start of the window
+  double check_error = 0.0;   ///< [m] distance to the goal then
+  double detour_until = 0.0;  ///< [s]
+  double detour_left = 0.0;   ///< [s] > 0 while detouring
+  bool detoured = false;      ///< detected and not yet resolved
+};
+
+/// lbf's memory between steps (deadlock windows) and its scratch.
+struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
+  explicit LbfWorkspace(std::size_t n) : memory(n) {}
+  std::vector<Memory> memory;             ///< (N) deadlock bookkeeping
+  std::vector<NeighborTask> tasks;
+  std::vector<std::uint8_t> order_state;
+  std::vector<std::size_t> order_stack;
+  std::vector<std::size_t> level_start;   ///< first task of each level, then tasks.size()
+  TaskLevelScratch level_scratch;
+  ThreadStats thread_stats;               ///< counters of each thread during compute()
+};
 
 class Lbf final : public Controller {
  public:
-  Lbf(const Params& p, LbfOptions o) : p_(p), o_(o) {}
+  explicit Lbf(LbfOptions o) : o_(o) {}
   std::string_view name() const override { return "lbf"; }
   bool uses_barrier() const override { return true; }
   bool certified_by_default() const override { return true; }
+  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario& s) const override {
+    return std::make_unique<LbfWorkspace>(s.N());
+  }
 
-  void compute(const ControlInput& in, std::span<double> v, ControlStats& stats) override {
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, v, stats); });
+  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
+               ControlStats& stats) const override {
+    auto& w = static_cast<LbfWorkspace&>(*ws);
+    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
   }
 
  private:
   template <int D>
-  void run(const ControlInput& in, std::span<double> v, ControlStats& stats) {
+  void run(const ControlInput& in, LbfWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
-    if (memory_.size() != n) memory_.assign(n, Memory{});
-    if (!in.intermediate) update_deadlocks<D>(in, stats);
+    if (!in.intermediate) update_deadlocks<D>(in, w.memory, stats);
 
-    neighbor_order(n, in.neighborhood.nearest, in.state.arrived, tasks_, order_state_, order_stack_);
+    neighbor_order(n, in.neighborhood.nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
     // level by level (task_levels.hpp): a level's tasks only read velocities of lower levels,
     // so each level is split over the threads with the same bits as in order
-    order_by_level(n, tasks_, level_start_, level_scratch_);
+    order_by_level(n, w.tasks, w.level_start, w.level_scratch);
     parallel_for(n * D, [&](std::size_t k) { v[k] = 0.0; });  // arrived agents; others overwritten
-    thread_stats_.reset();
-    for (std::size_t l = 0; l + 1 < level_start_.size(); ++l) {
-      parallel_for(level_start_[l + 1] - level_start_[l], [&](std::size_t q) {
-        const NeighborTask& t = tasks_[level_start_[l] + q];
-        ControlStats& st = thread_stats_.mine();
+    w.thread_stats.reset();
+    const std::vector<Memory>& memory = w.memory;
+    for (std::size_t l = 0; l + 1 < w.level_start.size(); ++l) {
+      parallel_for(w.level_start[l + 1] - w.level_start[l], [&](std::size_t q) {
+        const NeighborTask& t = w.tasks[w.level_start[l] + q];
+        ControlStats& st = w.thread_stats.mine();
         if (t.kind == NeighborTask::kPair && o_.simultaneous) {
-          solve_pair<D>(in, t.i, t.j, v, st);
+          solve_pair<D>(in, memory, t.i, t.j, v, st);
           return;
         }
         // v_j: 0 for static/arrived, the value just computed (simultaneous), or last step's
@@ -79,14 +106,14 @@ class Lbf final : public Controller {
         if (t.j < n && !in.state.arrived[t.j])
           v_j = o_.simultaneous && t.kind == NeighborTask::kFollower ? Vec<D>(row<D>(v.data(), t.j))
                                                                      : Vec<D>(row<D>(in.state.v.data(), t.j));
-        solve_single<D>(in, t.i, t.j, v_j, v, st);
+        solve_single<D>(in, memory, t.i, t.j, v_j, v, st);
         if (t.kind == NeighborTask::kPair) {  // previous-step model: the pair's second agent too
           const Vec<D> v_i = in.state.arrived[t.i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(in.state.v.data(), t.i));
-          solve_single<D>(in, t.j, t.i, v_i, v, st);
+          solve_single<D>(in, memory, t.j, t.i, v_i, v, st);
         }
       });
     }
-    thread_stats_.sum_into(stats);
+    w.thread_stats.sum_into(stats);
   }
 
   // the rows of one agent's problem, in the unknowns (v_i) or (v_i, v_j)
@@ -98,20 +125,21 @@ class Lbf final : public Controller {
   };
 
   template <int D>
-  Rows<D> rows_of(const ControlInput& in, std::size_t i, const Vec<D>& x_j) const {
+  Rows<D> rows_of(const ControlInput& in, const Memory& m, std::size_t i, const Vec<D>& x_j) const {
     const Scenario& s = in.scenario;
-    Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p_.d_c, p_.eps),
+    const Params& p = s.params;
+    Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p.d_c, p.eps),
               Vec<D>::Zero(), 0.0};
     const double gn = r.b.g.norm();
     const bool goal = o_.goal_nominal && r.b.e2 > 0.0;
     if (gn > 0.0) {
-      if (!goal) r.v_nom = -p_.k1 * std::pow(gn, p_.alpha - 1.0) * r.b.g;
-      r.rate = p_.k1 * std::pow(gn, p_.alpha + 1.0);
+      if (!goal) r.v_nom = -p.k1 * std::pow(gn, p.alpha - 1.0) * r.b.g;
+      r.rate = p.k1 * std::pow(gn, p.alpha + 1.0);
     }
-    if (goal) r.v_nom = -p_.k1 * std::pow(r.b.e2, 0.5 * (p_.alpha - 1.0)) * r.b.e;
-    if (memory_[i].detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
+    if (goal) r.v_nom = -p.k1 * std::pow(r.b.e2, 0.5 * (p.alpha - 1.0)) * r.b.e;
+    if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
       // the speed the attractive part alone would command, around the neighbour
-      const double speed = p_.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p_.alpha);
+      const double speed = p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
       r.v_nom += speed * left_of<D>(r.b.u);
     }
     return r;
@@ -152,7 +180,7 @@ class Lbf final : public Controller {
       const double d = diff.norm();
       const bool moving = k < n && !in.state.arrived[k];
       a[q] = d > 0.0 ? Vec<D>(-diff / d) : Vec<D>(Vec<D>::Zero());
-      rhs[q] = (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor());
+      rhs[q] = (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s.params));
     }
     return c;
   }
@@ -162,11 +190,12 @@ class Lbf final : public Controller {
   // Clearance = the exact row against the nearest plus the crowd rows. A detouring agent
   // starts at 2.
   template <int D>
-  void solve_single(const ControlInput& in, std::size_t i, std::size_t j, const Vec<D>& v_j,
-                    std::span<double> v, ControlStats& stats) {
+  void solve_single(const ControlInput& in, const std::vector<Memory>& memory, std::size_t i, std::size_t j,
+                    const Vec<D>& v_j, std::span<double> v, ControlStats& stats) const {
     const std::size_t n = in.scenario.N();
+    const double floor = clearance_floor(in.scenario.params);
     const Vec<D> x_j = row<D>(agent_position(in.scenario, in.state, j), 0);
-    const Rows<D> r = rows_of<D>(in, i, x_j);
+    const Rows<D> r = rows_of<D>(in, memory[i], i, x_j);
     if (r.b.e2 == 0.0) {
       row<D>(v.data(), i).setZero();
       return;
@@ -177,14 +206,14 @@ class Lbf final : public Controller {
     const double hv = r.b.h.dot(v_j);
     const bool j_moving = j < n && !in.state.arrived[j];
     SmallVec w0 = r.v_nom, w(D);
-    int level = memory_[i].detour_left > 0.0 ? 2 : 0;
+    int level = memory[i].detour_left > 0.0 ? 2 : 0;
     for (;; ++level) {
       const int m = (level < 2 ? 2 : 1) + c;
       SmallRows A(m, D);
       SmallRhs b(m);
       A.row(0) = -r.b.u.transpose();
-      b(0) = level < 3 ? o_.kappa * (r.b.d - clearance_floor()) - r.b.u.dot(v_j)
-                       : (j_moving ? 0.5 : 1.0) * o_.kappa * (r.b.d - clearance_floor());
+      b(0) = level < 3 ? o_.kappa * (r.b.d - floor) - r.b.u.dot(v_j)
+                       : (j_moving ? 0.5 : 1.0) * o_.kappa * (r.b.d - floor);
       for (int q = 0; q < c; ++q) {
         A.row(1 + q) = ca[q].transpose();
         b(1 + q) = cb[q];
@@ -205,21 +234,21 @@ class Lbf final : public Controller {
         break;
       }
     }
-    count_level(level, memory_[i].detour_left > 0.0, stats);
+    count_level(level, memory[i].detour_left > 0.0, stats);
     row<D>(v.data(), i) = w.template head<D>();
   }
 
   template <int D>
-  void solve_pair(const ControlInput& in, std::size_t i, std::size_t j, std::span<double> v,
-                  ControlStats& stats) {
+  void solve_pair(const ControlInput& in, const std::vector<Memory>& memory, std::size_t i, std::size_t j,
+                  std::span<double> v, ControlStats& stats) const {
     const Vec<D> x_i = row<D>(in.state.x.data(), i), x_j = row<D>(in.state.x.data(), j);
-    const Rows<D> ri = rows_of<D>(in, i, x_j), rj = rows_of<D>(in, j, x_i);
+    const Rows<D> ri = rows_of<D>(in, memory[i], i, x_j), rj = rows_of<D>(in, memory[j], j, x_i);
     Vec<D> cai[kCrowd], caj[kCrowd];
     double cbi[kCrowd], cbj[kCrowd];
     const int ci = crowd_rows<D>(in, i, j, j, cai, cbi), cj = crowd_rows<D>(in, j, i, i, caj, cbj);
     SmallVec w0(2 * D), w(2 * D);
     w0 << ri.v_nom, rj.v_nom;
-    const bool detour = memory_[i].detour_left > 0.0 || memory_[j].detour_left > 0.0;
+    const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
     int level = detour ? 2 : 0;
     for (;; ++level) {
       // rows: clearance of the pair, crowd rows of each, then (agents not at their goal) each
@@ -229,7 +258,7 @@ class Lbf final : public Controller {
       A.setZero();
       int m = 0;
       A.row(m) << -ri.b.u.transpose(), ri.b.u.transpose();
-      b(m++) = o_.kappa * (ri.b.d - clearance_floor());
+      b(m++) = o_.kappa * (ri.b.d - clearance_floor(in.scenario.params));
       for (int q = 0; q < ci; ++q) {
         A.row(m).template head<D>() = cai[q].transpose();
         b(m++) = cbi[q];
@@ -285,7 +314,7 @@ class Lbf final : public Controller {
 
   // The clearance rows aim at d_c (1 + 1e-6): the projection meets its rows up to a relative
   // 1e-9, and this margin keeps a pair pressed against d_c from creeping below it by that.
-  double clearance_floor() const { return p_.d_c * (1.0 + 1e-6); }
+  static double clearance_floor(const Params& p) { return p.d_c * (1.0 + 1e-6); }
 
   static void count_level(int level, bool detour, ControlStats& stats) {
     if (detour) return;  // a detour gives up the rate on purpose; counted as a deadlock
@@ -328,11 +357,11 @@ class Lbf final : public Controller {
   // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must
   // have come deadlock_progress closer to its goal; if not, it detours for one window.
   template <int D>
-  void update_deadlocks(const ControlInput& in, ControlStats& stats) {
+  void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
     const Scenario& s = in.scenario;
     const double t = in.state.t;
     for (std::size_t i = 0; i < s.N(); ++i) {
-      Memory& m = memory_[i];
+      Memory& m = memory[i];
       const double err = (row<D>(in.state.x.data(), i) - row<D>(s.goal.data(), i)).norm();
       if (in.state.arrived[i]) {
         if (m.detoured) {
@@ -363,41 +392,42 @@ class Lbf final : public Controller {
     }
   }
 
-  struct Memory {
-    double check_time = std::numeric_limits<double>::quiet_NaN();  ///< [s] start of the window
-    double check_error = 0.0;   ///< [m] distance to the goal then
-    double detour_until = 0.0;  ///< [s]
-    double detour_left = 0.0;   ///< [s] > 0 while detouring
-    bool detoured = false;      ///< detected and not yet resolved
-  };
-
-  Params p_;
   LbfOptions o_;
-  std::vector<Memory> memory_;
-  std::vector<NeighborTask> tasks_;
-  std::vector<std::uint8_t> order_state_;
-  std::vector<std::size_t> order_stack_;
-  std::vector<std::size_t> level_start_;  ///< first task of each level, then tasks_.size()
-  TaskLevelScratch level_scratch_;
-  ThreadStats thread_stats_;              ///< counters of each thread during compute()
 };
 
 }  // namespace
 
-std::unique_ptr<Controller> make_lbf(const Scenario& s, const OptionReader& o) {
-  LbfOptions opt;
-  opt.simultaneous = o.choice("neighbor_velocity", "simultaneous", {"simultaneous", "previous"}) == "simultaneous";
-  opt.kappa = o.number("kappa", opt.kappa, 1e-9, 1e9);
-  // max_speed: the name orca, cbf-qp and apf give their limit (a suite can set one for all)
-  if (o.has("v_max") && o.has("max_speed"))
-    o.fail("max_speed", "the same limit as options.v_max: give one of them");
-  opt.v_max = o.number("v_max", opt.v_max, 0.0, 1e12);
-  opt.v_max = o.number("max_speed", opt.v_max, 0.0, 1e12);
-  opt.deadlock_window = o.number("deadlock_window", opt.deadlock_window, 1e-9, 1e9);
-  opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress, 0.0, 1e9);
-  opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c, s.params.d_c, 1e12);
-  opt.goal_nominal = o.choice("nominal", "goal", {"goal", "barrier"}) == "goal";
-  return std::make_unique<Lbf>(s.params, opt);
+ControllerInfo controller_lbf() {
+  using O = OptionSpec;
+  return {
+      "lbf",
+      "well-posed: the paper's barrier and rate as constraints, exact neighbour velocities",
+      {O::choice("neighbor_velocity", {"simultaneous", "previous"},
+                 "v_j: the neighbours' velocities at the same instant (a mutual pair solved jointly), or the last step's"),
+       O::number("kappa", "5", 1e-9, 1e9, "clearance gain [1/s]: d/dt d >= -kappa (d - d_c)"),
+       O::number("v_max", "0 (none)", 0.0, 1e12, "speed limit [m/s]; 0: none"),
+       O::number("max_speed", "0 (none)", 0.0, 1e12, "the same limit under the name the baselines give it"),
+       O::number("deadlock_window", "1", 1e-9, 1e9, "[s] window of the progress check"),
+       O::number("deadlock_progress", "0.1", 0.0, 1e9, "[m] an agent that gets less closer to its goal in a window is deadlocked"),
+       O::choice("nominal", {"goal", "barrier"},
+                 "v_nom: the finite-time law towards the goal, or the paper's gradient -k1 ||g||^(alpha-1) g"),
+       O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row, >= d_c")},
+      [](const Scenario& s, const OptionReader& o) {
+        LbfOptions opt;
+        opt.simultaneous = o.choice("neighbor_velocity") == "simultaneous";
+        opt.kappa = o.number("kappa", opt.kappa);
+        // max_speed: the name orca, cbf-qp and apf give their limit (a suite can set one for all)
+        if (o.has("v_max") && o.has("max_speed"))
+          o.fail("max_speed", "the same limit as options.v_max: give one of them");
+        opt.v_max = o.number("max_speed", o.number("v_max", opt.v_max));
+        opt.deadlock_window = o.number("deadlock_window", opt.deadlock_window);
+        opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress);
+        opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
+        if (opt.clearance_radius < s.params.d_c)
+          o.fail("clearance_radius", "must be at least d_c = " + format_number(s.params.d_c));
+        opt.goal_nominal = o.choice("nominal") == "goal";
+        return std::make_unique<Lbf>(opt);
+      }};
 }
 
 }  // namespace ftnav

@@ -17,8 +17,8 @@
 #include <cmath>
 
 #include "ftnav/barrier.hpp"
-#include "controllers/neighbor_order.hpp"
-#include "controllers/registry.hpp"
+#include "solvers/neighbor_order.hpp"
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
 #include "parallel.hpp"
 
@@ -26,34 +26,49 @@ namespace ftnav {
 
 namespace {
 
+// scratch of one run
+struct LbfPaperWorkspace final : ControllerWorkspaceOf<LbfPaperWorkspace> {
+  ThreadStats thread_stats;  ///< counters of each thread during compute()
+  std::vector<NeighborTask> tasks;
+  std::vector<std::uint8_t> order_state;
+  std::vector<std::size_t> order_stack;
+};
+
 class LbfPaper final : public Controller {
  public:
-  LbfPaper(const Params& p, bool simultaneous) : p_(p), simultaneous_(simultaneous) {}
+  explicit LbfPaper(bool simultaneous) : simultaneous_(simultaneous) {}
   std::string_view name() const override { return "lbf-paper"; }
   bool uses_barrier() const override { return true; }
+  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const override {
+    return std::make_unique<LbfPaperWorkspace>();
+  }
 
-  void compute(const ControlInput& in, std::span<double> v, ControlStats& stats) override {
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, v, stats); });
+  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
+               ControlStats& stats) const override {
+    auto& w = static_cast<LbfPaperWorkspace&>(*ws);
+    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
   }
 
  private:
   template <int D>
-  void run(const ControlInput& in, std::span<double> v, ControlStats& stats) {
+  void run(const ControlInput& in, LbfPaperWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
+    const Params& p = s.params;
     const std::size_t n = s.N();
     if (simultaneous_) {
-      run_simultaneous<D>(in, v, stats);
+      run_simultaneous<D>(in, w, v, stats);
       return;
     }
     // every agent from the state at t alone: independent, split over the threads
+    ThreadStats& thread_stats_ = w.thread_stats;
     thread_stats_.reset();
     parallel_for(n, [&](std::size_t i) {
       const std::size_t j = in.neighborhood.nearest[i];
       const Vec<D> x_j = row<D>(agent_position(s, in.state, j), 0);
       const Vec<D> v_j = j < n ? Vec<D>(row<D>(in.state.v.data(), j)) : Vec<D>::Zero();
       const BarrierTerms<D> b =
-          barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p_.d_c, p_.eps);
-      row<D>(v.data(), i) = velocity<D>(b, v_j, thread_stats_.mine());
+          barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p.d_c, p.eps);
+      row<D>(v.data(), i) = velocity<D>(p, b, v_j, thread_stats_.mine());
     });
     thread_stats_.sum_into(stats);
   }
@@ -61,37 +76,40 @@ class LbfPaper final : public Controller {
   template <int D>
   BarrierTerms<D> terms(const ControlInput& in, std::size_t i, std::size_t j) const {
     const Vec<D> x_j = row<D>(agent_position(in.scenario, in.state, j), 0);
-    return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.scenario.goal.data(), i), x_j, p_.d_c, p_.eps);
+    const Params& p = in.scenario.params;
+    return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.scenario.goal.data(), i), x_j, p.d_c, p.eps);
   }
 
   // Serial: a follower needs the velocity of the agent it looks at, computed before it.
   template <int D>
-  void run_simultaneous(const ControlInput& in, std::span<double> v, ControlStats& stats) {
+  void run_simultaneous(const ControlInput& in, LbfPaperWorkspace& w, std::span<double> v,
+                        ControlStats& stats) const {
     const std::size_t n = in.scenario.N();
-    neighbor_order(n, in.neighborhood.nearest, in.state.arrived, tasks_, order_state_, order_stack_);
+    const Params& p = in.scenario.params;
+    neighbor_order(n, in.neighborhood.nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
     for (std::size_t k = 0; k < n * D; ++k) v[k] = 0.0;  // arrived agents
-    for (const NeighborTask& t : tasks_) {
+    for (const NeighborTask& t : w.tasks) {
       const BarrierTerms<D> bi = terms<D>(in, t.i, t.j);
       if (t.kind != NeighborTask::kPair) {
         const Vec<D> v_j = t.kind == NeighborTask::kFollower ? Vec<D>(row<D>(v.data(), t.j)) : Vec<D>::Zero();
-        row<D>(v.data(), t.i) = velocity<D>(bi, v_j, stats);
+        row<D>(v.data(), t.i) = velocity<D>(p, bi, v_j, stats);
         continue;
       }
       const BarrierTerms<D> bj = terms<D>(in, t.j, t.i);
       ControlStats scratch;  // the iterations' own singular events are not the result's
-      Vec<D> vi = velocity<D>(bi, Vec<D>::Zero(), scratch), vj = velocity<D>(bj, vi, scratch);
+      Vec<D> vi = velocity<D>(p, bi, Vec<D>::Zero(), scratch), vj = velocity<D>(p, bj, vi, scratch);
       bool converged = false;
       for (int round = 0; round < 100 && !converged; ++round) {
-        const Vec<D> vi_new = velocity<D>(bi, vj, scratch);
-        const Vec<D> vj_new = velocity<D>(bj, vi_new, scratch);
+        const Vec<D> vi_new = velocity<D>(p, bi, vj, scratch);
+        const Vec<D> vj_new = velocity<D>(p, bj, vi_new, scratch);
         const double change = (vi_new - vi).norm() + (vj_new - vj).norm();
         converged = std::isfinite(change) && change <= 1e-12 * (vi_new.norm() + vj_new.norm());
         vi = vi_new;
         vj = vj_new;
       }
       // the counted events of the final evaluation
-      velocity<D>(bi, vj, stats);
-      velocity<D>(bj, vi, stats);
+      velocity<D>(p, bi, vj, stats);
+      velocity<D>(p, bj, vi, stats);
       if (!converged) stats.singular_events += 2;
       row<D>(v.data(), t.i) = vi;
       row<D>(v.data(), t.j) = vj;
@@ -99,11 +117,11 @@ class LbfPaper final : public Controller {
   }
 
   template <int D>
-  Vec<D> velocity(const BarrierTerms<D>& b, const Vec<D>& v_j, ControlStats& stats) const {
+  static Vec<D> velocity(const Params& p, const BarrierTerms<D>& b, const Vec<D>& v_j, ControlStats& stats) {
     if (b.e2 == 0.0) return Vec<D>::Zero();  // at the goal
     const double gn = b.g.norm();
     // the gradient term; 0 where g = 0 (Lemma 4's critical point)
-    const Vec<D> nominal = gn > 0.0 ? Vec<D>(-p_.k1 * std::pow(gn, p_.alpha - 1.0) * b.g) : Vec<D>::Zero();
+    const Vec<D> nominal = gn > 0.0 ? Vec<D>(-p.k1 * std::pow(gn, p.alpha - 1.0) * b.g) : Vec<D>::Zero();
     const double vn = v_j.norm();
     if (vn == 0.0) return nominal;  // gamma v_j = 0 whatever gamma is
     const double gv = b.g.dot(v_j);
@@ -115,19 +133,20 @@ class LbfPaper final : public Controller {
     return nominal + gamma * v_j;
   }
 
-  Params p_;
-  bool simultaneous_ = false;
-  ThreadStats thread_stats_;  ///< counters of each thread during compute()
-  std::vector<NeighborTask> tasks_;
-  std::vector<std::uint8_t> order_state_;
-  std::vector<std::size_t> order_stack_;
+  bool simultaneous_ = false;  ///< neighbour velocities at the same instant (else the last step's)
 };
 
 }  // namespace
 
-std::unique_ptr<Controller> make_lbf_paper(const Scenario& s, const OptionReader& options) {
-  const std::string model = options.choice("neighbor_velocity", "previous", {"previous", "simultaneous"});
-  return std::make_unique<LbfPaper>(s.params, model == "simultaneous");
+ControllerInfo controller_lbf_paper() {
+  return {"lbf-paper",
+          "the paper's controller (eq. 5), literally: gradient term + gamma v_j",
+          {OptionSpec::choice("neighbor_velocity", {"previous", "simultaneous"},
+                              "v_j sensed: the velocity applied over the last step (the paper's model), or the "
+                              "neighbours' velocities at the same instant")},
+          [](const Scenario&, const OptionReader& o) {
+            return std::make_unique<LbfPaper>(o.choice("neighbor_velocity") == "simultaneous");
+          }};
 }
 
 }  // namespace ftnav

@@ -33,9 +33,11 @@
 #include <cmath>
 #include <vector>
 
-#include "controllers/orca_lp.hpp"
-#include "controllers/registry.hpp"
+#include "solvers/orca_lp.hpp"
+#include "ftnav/controller_registry.hpp"
+#include "ftnav/output.hpp"
 #include "ftnav/error.hpp"
+#include "neighbors.hpp"
 #include "parallel.hpp"
 
 namespace ftnav {
@@ -57,9 +59,30 @@ struct OrcaOptions {
   double radius = 0.0;              ///< radius ORCA plans with [m], > 0; d_c / 2 unless given
 };
 
+struct Candidate {
+  double d2;        ///< squared distance [m^2]
+  std::size_t j;    ///< agent index: kinetic j < N, static j - N
+  bool operator<(const Candidate& o) const { return d2 < o.d2 || (d2 == o.d2 && j < o.j); }
+};
+
+// scratch of one run: a slot per thread, reused across agents and steps
+struct OrcaWorkspace final : ControllerWorkspaceOf<OrcaWorkspace> {
+  struct Scratch {
+    std::vector<Candidate> near, statics;
+    std::vector<orca::HalfSpace<2>> h2;
+    std::vector<orca::HalfSpace<3>> h3;
+    template <int D>
+    std::vector<orca::HalfSpace<D>>& half_spaces() {
+      if constexpr (D == 2) return h2; else return h3;
+    }
+  };
+  PerThread<Scratch> scratch;
+  ThreadStats thread_stats;  ///< counters of each thread during compute()
+};
+
 class Orca final : public Controller {
  public:
-  Orca(const Scenario& s, const OrcaOptions& o) : p_(s.params), o_(o) {
+  Orca(const Scenario& s, const OrcaOptions& o) : o_(o) {
     // one grid query per agent reaches every kinetic and static neighbour it may use
     query_radius_ = o_.neighbor_dist;
     for (std::size_t k = 0; k < s.M(); ++k)
@@ -68,32 +91,33 @@ class Orca final : public Controller {
   std::string_view name() const override { return "orca"; }
   bool uses_barrier() const override { return false; }
 
-  void compute(const ControlInput& in, std::span<double> v, ControlStats& stats) override {
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, v, stats); });
+  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const override {
+    return std::make_unique<OrcaWorkspace>();
+  }
+
+  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
+               ControlStats& stats) const override {
+    auto& w = static_cast<OrcaWorkspace&>(*ws);
+    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
   }
 
  private:
-  struct Candidate {
-    double d2;        ///< squared distance [m^2]
-    std::size_t j;    ///< agent index: kinetic j < N, static j - N
-    bool operator<(const Candidate& o) const { return d2 < o.d2 || (d2 == o.d2 && j < o.j); }
-  };
-
   template <int D>
-  void run(const ControlInput& in, std::span<double> v, ControlStats& stats) {
+  void run(const ControlInput& in, OrcaWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
     const State& st = in.state;
+    const Params& p = s.params;
     const std::size_t n = s.N();
     // every agent from the state at t alone (RVO2's doStep): split over the threads, each
     // with its own scratch and counters
-    scratch_.prepare();
-    thread_stats_.reset();
+    w.scratch.prepare();
+    w.thread_stats.reset();
     parallel_for(n, [&](std::size_t i) {
-      Scratch& sc = scratch_.mine();
+      OrcaWorkspace::Scratch& sc = w.scratch.mine();
       std::vector<Candidate>& near_ = sc.near;
       std::vector<Candidate>& statics_ = sc.statics;
       std::vector<orca::HalfSpace<D>>& h = sc.template half_spaces<D>();
-      ControlStats& stats = thread_stats_.mine();
+      ControlStats& stats = w.thread_stats.mine();
       if (st.arrived[i]) {
         row<D>(v.data(), i).setZero();
         return;
@@ -136,13 +160,13 @@ class Orca final : public Controller {
           if (!obstacle) {
             const Vec<D> v_j = row<D>(st.v.data(), c.j);
             h.push_back(orca::orca_half_space<D>(rel_pos, Vec<D>(v_i - v_j), 2.0 * o_.radius,
-                                                 o_.time_horizon, p_.dt, 0.5, v_i));
+                                                 o_.time_horizon, p.dt, 0.5, v_i));
           } else {
             const bool is_static = c.j >= n;
             const double combined = is_static ? static_combined_radius(s, c.j - n) : 2.0 * o_.radius;
             h.push_back(orca::orca_half_space<D>(rel_pos, v_i, combined,
                                                  is_static ? o_.time_horizon_obst : o_.time_horizon,
-                                                 p_.dt, 1.0, v_i));
+                                                 p.dt, 1.0, v_i));
           }
         }
         if (pass == 0) hard_count = h.size();
@@ -152,7 +176,7 @@ class Orca final : public Controller {
       const Vec<D> to_goal = Vec<D>(row<D>(s.goal.data(), i)) - x_i;
       const double dist = to_goal.norm();
       const Vec<D> v_pref =
-          dist > 0.0 ? Vec<D>((std::min(o_.pref_speed, dist / p_.dt) / dist) * to_goal) : Vec<D>::Zero();
+          dist > 0.0 ? Vec<D>((std::min(o_.pref_speed, dist / p.dt) / dist) * to_goal) : Vec<D>::Zero();
 
       // stage: the linear program
       Vec<D> v_new;
@@ -161,46 +185,47 @@ class Orca final : public Controller {
       if (outcome != orca::Outcome::feasible) ++stats.infeasible_events;
       row<D>(v.data(), i) = v_new;
     });
-    thread_stats_.sum_into(stats);
+    w.thread_stats.sum_into(stats);
   }
 
   /// Centre distance ORCA keeps from static agent k [m]: rho plus its radius r_s inflated by
   /// the same margin rho - r as the kinetic agents, i.e. r_s + 2 rho - r (at least rho).
   double static_combined_radius(const Scenario& s, std::size_t k) const {
-    return std::max(o_.radius, s.static_radius[k] + 2.0 * o_.radius - p_.r);
+    return std::max(o_.radius, s.static_radius[k] + 2.0 * o_.radius - s.params.r);
   }
 
-  Params p_;
   OrcaOptions o_;
-  double query_radius_ = 0.0;  ///< [m]
-  // scratch of one thread, reused across agents and steps
-  struct Scratch {
-    std::vector<Candidate> near, statics;
-    std::vector<orca::HalfSpace<2>> h2;
-    std::vector<orca::HalfSpace<3>> h3;
-    template <int D>
-    std::vector<orca::HalfSpace<D>>& half_spaces() {
-      if constexpr (D == 2) return h2; else return h3;
-    }
-  };
-  PerThread<Scratch> scratch_;
-  ThreadStats thread_stats_;  ///< counters of each thread during compute()
+  double query_radius_ = 0.0;  ///< [m] one grid query reaches every neighbour an agent may use
 };
 
 }  // namespace
 
-std::unique_ptr<Controller> make_orca(const Scenario& s, const OptionReader& options) {
-  OrcaOptions o;
-  o.neighbor_dist = options.number("neighbor_dist", o.neighbor_dist, 0.0, 1e6);
-  const double k = options.number("max_neighbors", static_cast<double>(o.max_neighbors), 0.0, 1e6);
-  if (k != std::floor(k)) throw InputError("scenario", "options.max_neighbors", "must be a whole number");
-  o.max_neighbors = static_cast<std::size_t>(k);
-  o.time_horizon = options.number("time_horizon", o.time_horizon, 1e-6, 1e6);
-  o.time_horizon_obst = options.number("time_horizon_obst", o.time_horizon_obst, 1e-6, 1e6);
-  o.max_speed = options.number("max_speed", o.max_speed, 0.0, 1e6);
-  o.pref_speed = options.number("pref_speed", o.max_speed, 0.0, o.max_speed);
-  o.radius = options.number("radius", 0.5 * s.params.d_c, 1e-6, 1e6);
-  return std::make_unique<Orca>(s, o);
+ControllerInfo controller_orca() {
+  using O = OptionSpec;
+  return {"orca",
+          "Optimal Reciprocal Collision Avoidance (van den Berg et al. 2011), as RVO2",
+          {O::number("neighbor_dist", "15", 0.0, 1e6, "[m] kinetic neighbours are searched this far"),
+           O::number("max_neighbors", "10", 0.0, 1e6, "at most this many nearest kinetic neighbours (whole number)"),
+           O::number("time_horizon", "10", 1e-6, 1e6, "[s] tau against kinetic agents"),
+           O::number("time_horizon_obst", "10", 1e-6, 1e6, "[s] tau against static agents"),
+           O::number("max_speed", "2", 0.0, 1e6, "[m/s] speed limit"),
+           O::number("pref_speed", "max_speed", 0.0, 1e6, "[m/s] preferred speed, at most max_speed"),
+           O::number("radius", "d_c / 2", 1e-6, 1e6, "[m] the radius ORCA plans with")},
+          [](const Scenario& s, const OptionReader& options) {
+            OrcaOptions o;
+            o.neighbor_dist = options.number("neighbor_dist", o.neighbor_dist);
+            const double k = options.number("max_neighbors", static_cast<double>(o.max_neighbors));
+            if (k != std::floor(k)) options.fail("max_neighbors", "must be a whole number");
+            o.max_neighbors = static_cast<std::size_t>(k);
+            o.time_horizon = options.number("time_horizon", o.time_horizon);
+            o.time_horizon_obst = options.number("time_horizon_obst", o.time_horizon_obst);
+            o.max_speed = options.number("max_speed", o.max_speed);
+            o.pref_speed = options.number("pref_speed", o.max_speed);
+            if (o.pref_speed > o.max_speed)
+              options.fail("pref_speed", "must be at most max_speed = " + format_number(o.max_speed));
+            o.radius = options.number("radius", 0.5 * s.params.d_c);
+            return std::make_unique<Orca>(s, o);
+          }};
 }
 
 }  // namespace ftnav

@@ -1,4 +1,4 @@
-#include "controllers/task_levels.hpp"
+#include "solvers/task_levels.hpp"
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "controllers/projection.hpp"
+#include "solvers/projection.hpp"
 
 #include <algorithm>
 #include <cmath>

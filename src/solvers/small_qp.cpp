@@ -9,7 +9,7 @@
 // and the partial step t1 = min_{r_j > 0} lambda_j / r_j (drops the active row j that would
 // turn negative). z = 0 and r <= 0 proves infeasibility: a_p = N r, so y = (1 at p, -r on W)
 // has A^T y = 0 and b^T y = b_p - a_p^T u = -s_p < 0.
-#include "controllers/small_qp.hpp"
+#include "solvers/small_qp.hpp"
 
 #include <Eigen/QR>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "controllers/neighbor_order.hpp"
+#include "solvers/neighbor_order.hpp"
 
 namespace ftnav {
 

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "controllers/neighbor_order.hpp"
+#include "solvers/neighbor_order.hpp"
 
 namespace ftnav {
 

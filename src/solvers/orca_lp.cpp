@@ -8,7 +8,7 @@
 //   solve_on_line   (1-dim):  a line cut by the ball (a segment), every earlier constraint
 //                             an interval bound on the line parameter.
 // In 2D the boundary of a constraint is already a line, so the plane level is skipped.
-#include "controllers/orca_lp.hpp"
+#include "solvers/orca_lp.hpp"
 
 #include <Eigen/Geometry>  // cross products
 #include <algorithm>

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "ftnav/neighbors.hpp"
+#include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
 
 namespace ftnav {

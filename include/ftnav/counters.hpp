@@ -1,0 +1,90 @@
+// The counters of a run, declared once: each struct below is listed field by field in a table
+// (name, member, meaning), and everything that shows the counters is made from the tables:
+// the sums (operator+=), summary.json, the suite's columns (src/suite.cpp) and the table of
+// docs/outputs.md (`ftnav controllers --counters` prints it; tests/counters_test.cpp checks
+// that the docs hold it). A new counter is one member and one row of its table.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+
+namespace ftnav {
+
+/// Counters a controller adds to during a run (agent-steps or events), in summary.json.
+struct ControlStats {
+  std::int64_t singular_events = 0;
+  std::int64_t infeasible_events = 0;
+  std::int64_t rate_relaxed = 0;
+  std::int64_t barrier_relaxed = 0;
+  std::int64_t speed_limited = 0;
+  std::int64_t deadlocks_detected = 0;
+  std::int64_t deadlocks_resolved = 0;
+
+  ControlStats& operator+=(const ControlStats& other);
+  bool operator==(const ControlStats&) const = default;
+};
+
+/// Counters the step keeps (not a controller): safety over every evaluated state, rejected steps.
+struct RunCounters {
+  std::int64_t safety_violations = 0;
+  std::int64_t collisions = 0;
+  std::int64_t barrier_increases = 0;
+  std::int64_t left_workspace = 0;
+  std::int64_t rejected_steps = 0;
+
+  RunCounters& operator+=(const RunCounters& other);
+  bool operator==(const RunCounters&) const = default;
+};
+
+/// One row of a counter table: the name it has in summary.json and the suite's CSV columns,
+/// the member that holds it, and its meaning (docs/outputs.md).
+template <class Struct>
+struct CounterInfo {
+  const char* name;
+  std::int64_t Struct::*member;
+  const char* meaning;
+};
+
+inline constexpr std::array<CounterInfo<ControlStats>, 7> kControlCounters = {{
+    {"singular_events", &ControlStats::singular_events,
+     "agent-steps where a division by a quantity near 0 was avoided (lbf-paper's gamma, apf's coincident centres)"},
+    {"infeasible_events", &ControlStats::infeasible_events,
+     "agent-steps whose program was infeasible and a fallback was used (orca, cbf-qp; lbf: its exact clearance row could not be met)"},
+    {"rate_relaxed", &ControlStats::rate_relaxed,
+     "lbf: agent-steps where the finite-time rate of B_i was given up to keep B_i non-increasing and the clearance"},
+    {"barrier_relaxed", &ControlStats::barrier_relaxed,
+     "lbf: agent-steps where B_i non-increasing was given up too (the clearance kept)"},
+    {"speed_limited", &ControlStats::speed_limited, "lbf: agent-steps where v_max bound the velocity"},
+    {"deadlocks_detected", &ControlStats::deadlocks_detected,
+     "lbf, cbf-qp: agents found without progress over a window (each starts a detour)"},
+    {"deadlocks_resolved", &ControlStats::deadlocks_resolved,
+     "lbf, cbf-qp: of those, ones that made progress after their detour, or arrived"},
+}};
+
+inline constexpr std::array<CounterInfo<RunCounters>, 5> kRunCounters = {{
+    {"safety_violations", &RunCounters::safety_violations,
+     "pair-states (evaluated states, every step) with a centre distance below d_c"},
+    {"collisions", &RunCounters::collisions, "pair-states with a centre distance below the sum of the radii"},
+    {"barrier_increases", &RunCounters::barrier_increases,
+     "steps in which B_i of some moving agent grew (controllers with a barrier)"},
+    {"left_workspace", &RunCounters::left_workspace, "agents that were ever farther than R from the centre"},
+    {"rejected_steps", &RunCounters::rejected_steps,
+     "proposed steps that the certification rejected (each halves the step)"},
+}};
+
+// a member without its row in the table fails here
+static_assert(sizeof(ControlStats) == kControlCounters.size() * sizeof(std::int64_t));
+static_assert(sizeof(RunCounters) == kRunCounters.size() * sizeof(std::int64_t));
+
+inline ControlStats& ControlStats::operator+=(const ControlStats& other) {
+  for (const auto& c : kControlCounters) this->*c.member += other.*c.member;
+  return *this;
+}
+
+inline RunCounters& RunCounters::operator+=(const RunCounters& other) {
+  for (const auto& c : kRunCounters) this->*c.member += other.*c.member;
+  return *this;
+}
+
+}  // namespace ftnav

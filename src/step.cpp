@@ -1,0 +1,247 @@
+// The step's stages at a state (neighbours, metrics, control, stop) and the step loop with
+// its certification; step.hpp tells the order, src/integrate.cpp proposes and commits.
+#include <cmath>
+#include <sstream>
+
+#include "ftnav/barrier.hpp"
+#include "ftnav/vec.hpp"
+#include "parallel.hpp"
+#include "step_stages.hpp"
+
+namespace ftnav {
+
+namespace {
+
+// the metrics of the state x_k: distances (min, pairs below d_c, in contact) and B_i(x_k)
+void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  const Params& p = s.params;
+  const PairTally pairs = reduce_blocks(
+      n, PairTally{},
+      [&](std::size_t begin, std::size_t end, PairTally& part) {
+        for (std::size_t i = begin; i < end; ++i) {
+          const double d = st.neighborhood.distance[i];
+          part.min_distance = std::min(part.min_distance, d);
+          if (!(d < p.d_c)) continue;
+          // every pair closer than d_c, each kinetic pair once
+          ws.grid.for_each_within(&st.x[i * dim], p.d_c, [&](std::size_t j, double d2) {
+            if (j == i || (j < n && j < i) || !(d2 < p.d_c * p.d_c)) return;
+            ++part.below_d_c;
+            const double contact = p.r + (j < n ? p.r : s.static_radius[j - n]);
+            if (d2 < contact * contact) ++part.in_contact;
+          });
+        }
+      },
+      [](PairTally& acc, const PairTally& part) {
+        acc.min_distance = std::min(acc.min_distance, part.min_distance);
+        acc.below_d_c += part.below_d_c;
+        acc.in_contact += part.in_contact;
+      },
+      ws.pair_partials);
+  st.min_distance_now = pairs.min_distance;
+  st.counters.safety_violations += pairs.below_d_c;
+  st.counters.collisions += pairs.in_contact;
+  st.min_distance = std::min(st.min_distance, st.min_distance_now);
+
+  if (st.barrier.empty()) return;
+  // B_i(x_k), and the agents whose B grew since x_{k-1}
+  const std::int64_t grew = with_dimension(s.dimension, [&](auto dd) {
+    constexpr int D = decltype(dd)::value;
+    return reduce_blocks(
+        n, std::int64_t{0},
+        [&](std::size_t begin, std::size_t end, std::int64_t& part) {
+          for (std::size_t i = begin; i < end; ++i) {
+            st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(s.goal.data(), i),
+                                             row<D>(agent_position(s, st, st.neighborhood.nearest[i]), 0), p.d_c,
+                                             p.eps);
+            // barrier_prev is NaN for agents that had arrived: they are not steering on B
+            if (st.steps > 0 && st.barrier[i] > st.barrier_prev[i] + 1e-12 * std::abs(st.barrier_prev[i])) ++part;
+          }
+        },
+        [](std::int64_t& acc, const std::int64_t& part) { acc += part; }, ws.count_partials);
+  });
+  if (grew > 0) ++st.counters.barrier_increases;
+}
+
+}  // namespace
+
+std::string at_time(std::size_t i, double t) {
+  std::ostringstream o;
+  o << "agent " << i << " at t = " << t << " s";
+  return o.str();
+}
+
+void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x) {
+  if (built) return grid.update(x);
+  grid.build(s.dimension, x, s.static_position);
+  built = true;
+}
+
+// in the grid's cell order, which keeps the cells searched in cache
+void find_nearest(const UniformGrid& grid, Neighborhood& out) {
+  parallel_for_in(grid.order(), [&](std::size_t i) {
+    const Nearest nb = grid.nearest(i, out.nearest[i]);
+    out.nearest[i] = nb.index;
+    out.distance[i] = nb.distance;
+  });
+}
+
+void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
+  const ScopedThreads threads(ws.threads);
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+
+  // stage: neighbours (kinetic agents first, then static, in one grid)
+  index_agents(ws.grid, ws.grid_built, s, st.x);
+  ws.indexed = &st;
+  ws.indexed_step = st.steps;
+  find_nearest(ws.grid, st.neighborhood);
+
+  // stage: metrics of the state x_k
+  update_metrics(model, st, ws);
+
+  // stage: control
+  model.controller().compute({s, st, st.neighborhood, ws.grid}, st.controller.get(), st.velocity, st.control);
+  parallel_for(n, [&](std::size_t i) {
+    if (st.arrived[i])
+      for (std::size_t k = 0; k < dim; ++k) st.velocity[i * dim + k] = 0.0;
+  });
+
+  // stop checks
+  if (st.arrived_count == n) return stop(st, "all arrived");
+  const FirstTally bad = reduce_blocks(
+      n, FirstTally{},
+      [&](std::size_t begin, std::size_t end, FirstTally& part) {
+        for (std::size_t i = begin; i < end && part.first > i; ++i)
+          for (std::size_t k = 0; k < dim; ++k)
+            if (!std::isfinite(st.velocity[i * dim + k])) part.first = i;
+      },
+      [](FirstTally& acc, const FirstTally& part) { acc.first = std::min(acc.first, part.first); },
+      ws.first_partials);
+  if (bad.first < n) {
+    st.stop_detail = "non-finite velocity of " + at_time(bad.first, st.t);
+    return stop(st, "diverged");
+  }
+  if (st.steps >= model.max_steps() || st.t >= s.params.t_end - 1e-9 * s.params.dt) return stop(st, "t_end");
+}
+
+void init(const Model& model, State& st, Workspace& workspace) {
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  st = State{};
+  st.x = s.start;
+  st.v.assign(n * dim, 0.0);
+  st.arrived.assign(n, 0);
+  st.velocity.assign(n * dim, 0.0);
+  st.neighborhood.nearest.assign(n, 0);
+  st.neighborhood.distance.assign(n, 0.0);
+  if (model.controller().uses_barrier()) {
+    st.barrier.assign(n, 0.0);
+    st.barrier_prev.assign(n, 0.0);
+  }
+  st.arrival_time.assign(n, std::numeric_limits<double>::quiet_NaN());
+  st.path_length.assign(n, 0.0);
+  st.left.assign(n, 0);
+  st.controller = model.controller().make_workspace(s);
+  // an agent that starts within the goal tolerance has arrived at t = 0
+  for (std::size_t i = 0; i < n; ++i) {
+    double e2 = 0.0;
+    for (std::size_t k = 0; k < dim; ++k) {
+      const double e = s.start[i * dim + k] - s.goal[i * dim + k];
+      e2 += e * e;
+    }
+    if (std::sqrt(e2) <= s.params.goal_tolerance) {
+      st.arrived[i] = 1;
+      st.arrival_time[i] = 0.0;
+      ++st.arrived_count;
+    }
+  }
+  evaluate(model, st, workspace.impl());
+}
+
+void stop(State& state, const std::string& reason) { state.stop_reason = reason; }
+
+bool step(const Model& model, State& st, Workspace& workspace) {
+  if (st.stopped()) return false;
+  Workspace::Impl& ws = workspace.impl();
+  const ScopedThreads threads(ws.threads);
+  const Scenario& s = model.scenario();
+  const Params& p = s.params;
+  // the grid must index this state (a workspace that served another one re-indexes)
+  if (ws.indexed != &st || ws.indexed_step != st.steps) {
+    index_agents(ws.grid, ws.grid_built, s, st.x);
+    ws.indexed = &st;
+    ws.indexed_step = st.steps;
+  }
+  // a rejected step is halved, down to this fraction of dt
+  constexpr double kMinStepFraction = 0x1.0p-30;
+  double h = p.dt;
+  for (;;) {
+    if (!propose(model, st, ws, h)) return false;  // diverged: stopped, state unchanged
+    PairViolation bad;
+    if (!model.certified() ||
+        !find_step_violation(s, ws.grid, st.x, ws.x_new, bad, ws.step_check, st.neighborhood.distance))
+      break;
+    ++st.counters.rejected_steps;
+    h *= 0.5;
+    if (h < p.dt * kMinStepFraction) {
+      std::ostringstream o;
+      o << "no step down to " << h << " s keeps agents " << bad.i << " and " << bad.j
+        << " at least d_c apart at t = " << st.t << " s (closest " << bad.distance << " m)";
+      st.stop_detail = o.str();
+      stop(st, "uncertifiable step");
+      return false;
+    }
+  }
+  commit(model, st, ws, h);
+  evaluate(model, st, ws);
+  return true;
+}
+
+Summary summarize(const Model& model, const State& st) {
+  const Scenario& sc = model.scenario();
+  Summary s;
+  s.scenario = sc.name;
+  s.controller = std::string(model.controller().name());
+  s.dimension = sc.dimension;
+  s.agents = sc.N();
+  s.static_agents = sc.M();
+  s.steps = st.steps;
+  s.dt = sc.params.dt;
+  s.t_final = st.t;
+  s.arrived = st.arrived_count;
+  s.all_arrived = st.arrived_count == sc.N();
+  if (s.all_arrived) {
+    s.makespan = 0.0;
+    for (double t : st.arrival_time) s.makespan = std::max(s.makespan, t);
+  }
+  s.d_c = sc.params.d_c;
+  s.min_distance = st.min_distance;
+  s.max_speed = st.max_speed;
+  s.counters = st.counters;
+  s.control = st.control;
+  s.certified = model.certified();
+  s.integrator = sc.integrator;
+  s.dt_min = st.steps > 0 ? st.dt_min : sc.params.dt;
+  s.stop_reason = st.stopped() ? st.stop_reason : "running";
+  s.diverged = s.stop_reason == "diverged";
+  s.interrupted = s.stop_reason == "interrupted";
+  if (s.stop_reason == "uncertifiable step") s.uncertifiable_reason = st.stop_detail;
+  if (s.diverged) s.divergence_reason = st.stop_detail;
+  s.wall_seconds = st.wall_seconds;
+  s.agent_steps_per_second =
+      st.wall_seconds > 0.0 ? static_cast<double>(s.agents) * static_cast<double>(s.steps) / st.wall_seconds : 0.0;
+  const std::size_t dim = static_cast<std::size_t>(sc.dimension);
+  for (std::size_t i = 0; i < sc.N(); ++i) {
+    double e2 = 0.0;
+    for (std::size_t k = 0; k < dim; ++k) {
+      const double e = st.x[i * dim + k] - sc.goal[i * dim + k];
+      e2 += e * e;
+    }
+    s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2)});
+  }
+  return s;
+}
+
+}  // namespace ftnav

@@ -1,0 +1,74 @@
+// Private to the library: the step's workspace and its stages (step.hpp tells the order).
+// src/step.cpp holds init, evaluate (neighbours, metrics, control, stop) and the step loop;
+// src/integrate.cpp the proposal of a step (Euler or Dormand-Prince, goal cap, arrival) and
+// its commit.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "ftnav/step.hpp"
+#include "neighbors.hpp"
+#include "step_check.hpp"
+
+namespace ftnav {
+
+// What one block of agents contributes to each of the step's reductions (parallel.hpp
+// reduce_blocks), one struct per reduction.
+struct FirstTally {                  ///< the lowest agent found (a non-finite value, divergence)
+  std::size_t first = std::numeric_limits<std::size_t>::max();
+};
+struct PairTally {                   ///< the metrics stage's distances
+  double min_distance = std::numeric_limits<double>::infinity();  ///< [m]
+  std::int64_t below_d_c = 0;        ///< pairs closer than d_c
+  std::int64_t in_contact = 0;       ///< pairs closer than the sum of their radii
+};
+struct CommitTally {                 ///< the commit stage
+  double max_speed = 0.0;            ///< [m/s]
+  std::int64_t left = 0;             ///< agents that left the workspace in this step
+  std::int64_t arrived = 0;          ///< agents that arrived in this step
+};
+
+struct Workspace::Impl {
+  int threads = 1;                     ///< OpenMP threads of a step, >= 1
+  UniformGrid grid;                    ///< all agents at the state last evaluated
+  bool grid_built = false;             ///< the static agents' layer is sorted (once per run)
+  const State* indexed = nullptr;      ///< the state the grid indexes, at
+  std::int64_t indexed_step = -1;      ///< this step
+  std::vector<double> x_new;           ///< (N x dim) x_{k+1} before it is committed
+  std::vector<double> arrive_at;       ///< (N) arrival time within this step, NaN if none
+  std::vector<double> rk_end;          ///< (N x dim) the Runge-Kutta step's end point
+  State stage;                         ///< trial state of a Runge-Kutta stage
+  UniformGrid stage_grid;
+  bool stage_grid_built = false;
+  std::vector<FirstTally> first_partials;  ///< reduction partials, reused
+  std::vector<PairTally> pair_partials;
+  std::vector<CommitTally> commit_partials;
+  std::vector<std::int64_t> count_partials;
+  StepCheckScratch step_check;
+};
+
+/// The grid of the agents at x: the static agents' layer is sorted at the first call (they
+/// never move), the kinetic one at every call.
+void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x);
+
+/// The nearest agent of every kinetic agent, from a grid of all agents (exact; the nearest
+/// found before bounds the search).
+void find_nearest(const UniformGrid& grid, Neighborhood& out);
+
+/// The stages at state.x: neighbours, metrics, control, stop checks.
+void evaluate(const Model& model, State& state, Workspace::Impl& ws);
+
+/// The positions after a step of h from state, into ws.x_new and ws.arrive_at (nothing is
+/// committed). Returns false (and stops the run) on divergence.
+bool propose(const Model& model, State& state, Workspace::Impl& ws, double h);
+
+/// Commits the proposed step of length h.
+void commit(const Model& model, State& state, Workspace::Impl& ws, double h);
+
+/// "agent i at t = T s", for messages.
+std::string at_time(std::size_t i, double t);
+
+}  // namespace ftnav
