@@ -1,4 +1,4 @@
-// The fence: M static agents on the workspace boundary (paper section II; MATH.md "Model").
+// The fence: M static agents on the workspace boundary (paper section II; docs/theory.md, section 'Model').
 #include <algorithm>
 #include <cmath>
 #include <numbers>

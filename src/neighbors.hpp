@@ -12,7 +12,7 @@
 // split over the calling thread's OpenMP threads; the layout is the same for any thread
 // count. It allocates only when the point count (or the number of cells) grows.
 //
-// Ties are broken by the lowest index (MATH.md item 5), so results never depend on the grid
+// Ties are broken by the lowest index (docs/theory.md, Fact 5), so results never depend on the grid
 // layout or the order of a search: the brute-force reference gives the same answer bit for bit.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Certified steps (MATH.md item 4): the barrier's guarantee holds in continuous time only, so
+// Certified steps (docs/theory.md, Fact 4): the barrier's guarantee holds in continuous time only, so
 // a step is checked. Over one step every agent moves on a straight line, so the relative
 // position of a pair is p + s w for s in [0, 1] (p at the start, w the relative
 // displacement), and its closest approach has a closed form.

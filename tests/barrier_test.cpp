@@ -1,5 +1,5 @@
 // The barrier B_i and its gradients (include/ftnav/barrier.hpp) against finite differences,
-// and the paper's Lemmas 2, 3 and 4 checked numerically (MATH.md "Barrier function", item 2).
+// and the paper's Lemmas 2, 3 and 4 checked numerically (docs/theory.md, section 'Barrier B_i (eq. 4)' and Fact 2).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -139,7 +139,7 @@ TYPED_TEST(BarrierTest, Lemma2CompensationGivesTheFiniteTimeRate) {
     const Vec<D> v_j = 5.0 * rng.uniform() * unit_vector<D>(rng);  // [m/s], speed in [0, 5)
     const BarrierTerms<D> b = barrier_terms<D>(c.x, c.tau, c.x_j, kDc, kEps);
     const double gn = b.g.norm(), gv = b.g.dot(v_j);
-    // gamma divides by g . v_j (MATH.md item 1): leave out near-orthogonal states
+    // gamma divides by g . v_j (docs/theory.md, Fact 1): leave out near-orthogonal states
     if (std::abs(gv) < 1e-3 * gn * v_j.norm()) {
       ++skipped;
       continue;
@@ -243,7 +243,7 @@ TYPED_TEST(BarrierTest, Lemma3BoundOutsideTheSafetyDistance) {
   }
 }
 
-// Lemma 4 (MATH.md item 2): at the critical point g = 0 although x != tau, with ||e|| = 2 x0,
+// Lemma 4 (docs/theory.md, Fact 2): at the critical point g = 0 although x != tau, with ||e|| = 2 x0,
 // straight behind the neighbour as seen from the goal.
 TYPED_TEST(BarrierTest, Lemma4CriticalPointHasZeroGradient) {
   constexpr int D = TypeParam::value;

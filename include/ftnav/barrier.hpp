@@ -1,11 +1,11 @@
-// The paper's Lyapunov barrier function B_i and its gradients (paper eq. 4; MATH.md).
+// The paper's Lyapunov barrier function B_i and its gradients (paper eq. 4; docs/theory.md, section 'Barrier B_i (eq. 4)').
 //
 //   e  = x_i - tau_i,   d = ||x_i - x_j||,   u = (x_i - x_j) / d,   x0 = d - d_c + 1/eps
 //   B  = ||e||^2 / x0
 //   g  = dB/dx_i = 2 e / x0 - (||e||^2 / x0^2) u
 //   h  = dB/dx_j =            (||e||^2 / x0^2) u          (g + h = 2 e / x0)
 //
-// B is finite at d = d_c (B = eps ||e||^2) and blows up at d = d_c - 1/eps (MATH.md item 4).
+// B is finite at d = d_c (B = eps ||e||^2) and blows up at d = d_c - 1/eps (docs/theory.md, Fact 4).
 #pragma once
 
 #include <cmath>
@@ -51,7 +51,7 @@ double barrier_value(const Vec<D>& x_i, const Vec<D>& tau, const Vec<D>& x_j, do
   return (x_i - tau).squaredNorm() / ((x_i - x_j).norm() - d_c + 1.0 / eps);
 }
 
-/// The critical point of Lemma 4 (MATH.md item 2): g = 0 there although x != tau.
+/// The critical point of Lemma 4 (docs/theory.md, Fact 2): g = 0 there although x != tau.
 /// It lies straight behind the neighbour as seen from the goal.
 template <int D>
 Vec<D> lemma4_critical_point(const Vec<D>& tau, const Vec<D>& x_j, double d_c, double eps) {

@@ -11,7 +11,7 @@ namespace ftnav {
 
 /// `count` agents evenly spread on the circle (2D) or sphere (3D, Fibonacci lattice) of radius
 /// `radius` centred at the origin, each going to its antipode: exactly symmetric, every path
-/// through the centre (the hardest standard case, MATH.md "Standard ways").
+/// through the centre (the hardest standard case, docs/theory.md, section 'Standard ways to judge a planner').
 void generate_circle(Scenario& s, std::size_t count, double radius);
 
 /// `count` starts, then `count` goals, uniform in the ball of radius R - d_c - r (so they clear

@@ -14,7 +14,7 @@
 
 namespace ftnav {
 
-/// The paper's parameters (paper section III and V; MATH.md "Model").
+/// The paper's parameters (paper section III and V; docs/theory.md, section 'Model').
 struct Params {
   double r = 0.99;               ///< agent radius [m], > 0
   double d_c = 2.0;              ///< safety distance between centres [m], > 2r

@@ -6,18 +6,19 @@
 // j is the nearest agent (kinetic or static, ties to the lowest index) and v_j its velocity
 // as sensed: by default the velocity it applied over the previous step (0 for static agents
 // and at t = 0); with neighbor_velocity = "simultaneous", the velocity j gets at this very
-// instant (MATH.md item 6): agents are solved in the order of neighbor_order (a follower after
+// instant (docs/theory.md, Fact 6): agents are solved in the order of neighbor_order (a follower after
 // the agent it looks at), and a mutual nearest pair, whose two equations are rational in
 // (v_i, v_j), by fixed-point iteration v_i <- f_i(v_j), v_j <- f_j(v_i) from the gradient
 // terms, up to 100 rounds or a relative change of 1e-12; a pair that does not converge keeps
 // its last iterate and counts one singular event per agent. Where g . v_j is numerically zero (|g . v_j| <= 1e-12 ||g|| ||v_j||) the division
 // is not done: the compensation term is dropped for that agent in that step and a singular
 // event is counted. Nothing else guards it: near-zero divisors give the huge speeds that
-// MATH.md item 1 describes, and that is what this controller is for.
+// docs/theory.md, Fact 1 describes, and that is what this controller is for.
 #include <cmath>
 
 #include "ftnav/barrier.hpp"
 #include "solvers/neighbor_order.hpp"
+#include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
 #include "parallel.hpp"
@@ -28,28 +29,19 @@ namespace {
 
 // scratch of one run
 struct LbfPaperWorkspace final : ControllerWorkspaceOf<LbfPaperWorkspace> {
+  explicit LbfPaperWorkspace(const Scenario&) {}
   ThreadStats thread_stats;  ///< counters of each thread during compute()
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
   std::vector<std::size_t> order_stack;
 };
 
-class LbfPaper final : public Controller {
+class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
  public:
   explicit LbfPaper(bool simultaneous) : simultaneous_(simultaneous) {}
   std::string_view name() const override { return "lbf-paper"; }
   bool uses_barrier() const override { return true; }
-  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const override {
-    return std::make_unique<LbfPaperWorkspace>();
-  }
-
-  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
-               ControlStats& stats) const override {
-    auto& w = static_cast<LbfPaperWorkspace&>(*ws);
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
-  }
-
- private:
+  // ControllerImpl calls it with the scenario's dimension
   template <int D>
   void run(const ControlInput& in, LbfPaperWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -72,6 +64,8 @@ class LbfPaper final : public Controller {
     });
     thread_stats_.sum_into(stats);
   }
+
+ private:
 
   template <int D>
   BarrierTerms<D> terms(const ControlInput& in, std::size_t i, std::size_t j) const {

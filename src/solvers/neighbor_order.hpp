@@ -1,5 +1,5 @@
 // The order in which agents' velocities can be computed exactly at the same instant
-// (MATH.md item 6). Agent i needs the velocity of its nearest agent j. Static and arrived
+// (docs/theory.md, Fact 6). Agent i needs the velocity of its nearest agent j. Static and arrived
 // agents have v = 0. The nearest-agent graph is a functional graph whose only cycles are
 // mutual nearest pairs (with ties to the lowest index no longer cycle can exist), so: solve
 // each mutual pair jointly, then every other agent after the agent it points to. O(N).
