@@ -46,21 +46,32 @@ const OptionSpec* find_spec(const std::vector<OptionSpec>& specs, const std::str
 
 }  // namespace
 
+namespace {
+OptionSpec spec(std::string key, OptionSpec::Type type, std::string default_text, std::string doc) {
+  OptionSpec s;
+  s.key = std::move(key);
+  s.type = type;
+  s.default_text = std::move(default_text);
+  s.doc = std::move(doc);
+  return s;
+}
+}  // namespace
+
 OptionSpec OptionSpec::number(std::string key, std::string default_text, double lo, double hi, std::string doc) {
-  OptionSpec s{std::move(key), Type::number, std::move(default_text), std::move(doc)};
+  OptionSpec s = spec(std::move(key), Type::number, std::move(default_text), std::move(doc));
   s.lo = lo;
   s.hi = hi;
   return s;
 }
 
 OptionSpec OptionSpec::choice(std::string key, std::vector<std::string> choices, std::string doc) {
-  OptionSpec s{std::move(key), Type::choice, choices.at(0), std::move(doc)};
+  OptionSpec s = spec(std::move(key), Type::choice, choices.at(0), std::move(doc));
   s.choices = std::move(choices);
   return s;
 }
 
 OptionSpec OptionSpec::boolean(std::string key, bool default_value, std::string doc) {
-  return OptionSpec{std::move(key), Type::boolean, default_value ? "true" : "false", std::move(doc)};
+  return spec(std::move(key), Type::boolean, default_value ? "true" : "false", std::move(doc));
 }
 
 void OptionReader::check_all(const std::string& controller) const {

@@ -184,8 +184,11 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
       return g.controller == r.controller && g.group == r.spec.group;
     });
     if (it == rows.end()) {
-      rows.push_back({r.controller, r.spec.group});
-      rows.back().min_distance = std::numeric_limits<double>::infinity();
+      GroupRow row;
+      row.controller = r.controller;
+      row.group = r.spec.group;
+      row.min_distance = std::numeric_limits<double>::infinity();
+      rows.push_back(std::move(row));
       makespans.emplace_back();
       path.push_back(0.0);
       straight.push_back(0.0);

@@ -55,9 +55,10 @@ json to_json(const Summary& s) {
 }
 
 std::string counters_markdown() {
-  std::string md = "| counter | meaning |\n|---|---|\n";
-  for (const auto& c : kRunCounters) md += std::string("| `") + c.name + "` | " + c.meaning + " |\n";
-  for (const auto& c : kControlCounters) md += std::string("| `") + c.name + "` | " + c.meaning + " |\n";
+  std::string md = "| counter | unit | meaning |\n|---|---|---|\n";
+  auto row = [&](const auto& c) { md += std::string("| `") + c.name + "` | " + c.unit + " | " + c.meaning + " |\n"; };
+  for (const auto& c : kRunCounters) row(c);
+  for (const auto& c : kControlCounters) row(c);
   return md;
 }
 

@@ -38,39 +38,49 @@ struct RunCounters {
 };
 
 /// One row of a counter table: the name it has in summary.json and the suite's CSV columns,
-/// the member that holds it, and its meaning (docs/outputs.md).
+/// the member that holds it, what it counts and its meaning (docs/outputs.md).
 template <class Struct>
 struct CounterInfo {
   const char* name;
   std::int64_t Struct::*member;
+  const char* unit;
   const char* meaning;
 };
 
 inline constexpr std::array<CounterInfo<ControlStats>, 7> kControlCounters = {{
-    {"singular_events", &ControlStats::singular_events,
-     "agent-steps where a division by a quantity near 0 was avoided (lbf-paper's gamma, apf's coincident centres)"},
-    {"infeasible_events", &ControlStats::infeasible_events,
-     "agent-steps whose program was infeasible and a fallback was used (orca, cbf-qp; lbf: its exact clearance row could not be met)"},
-    {"rate_relaxed", &ControlStats::rate_relaxed,
-     "lbf: agent-steps where the finite-time rate of B_i was given up to keep B_i non-increasing and the clearance"},
-    {"barrier_relaxed", &ControlStats::barrier_relaxed,
-     "lbf: agent-steps where B_i non-increasing was given up too (the clearance kept)"},
-    {"speed_limited", &ControlStats::speed_limited, "lbf: agent-steps where v_max bound the velocity"},
-    {"deadlocks_detected", &ControlStats::deadlocks_detected,
-     "lbf, cbf-qp: agents found without progress over a window (each starts a detour)"},
-    {"deadlocks_resolved", &ControlStats::deadlocks_resolved,
+    {"singular_events", &ControlStats::singular_events, "agent-steps",
+     "the controller avoided a division by a quantity near 0 (lbf-paper's gamma; apf's coincident centres). "
+     "0 for controllers without one"},
+    {"infeasible_events", &ControlStats::infeasible_events, "agent-steps",
+     "the controller's program was infeasible and a fallback was used (orca, cbf-qp; lbf: its exact clearance "
+     "row could not be met). 0 for lbf-paper and gradient"},
+    {"rate_relaxed", &ControlStats::rate_relaxed, "agent-steps",
+     "lbf: the finite-time rate of B_i was given up to keep B_i non-increasing and the clearance "
+     "(docs/controllers.md, lbf levels)"},
+    {"barrier_relaxed", &ControlStats::barrier_relaxed, "agent-steps",
+     "lbf: B_i non-increasing was given up too (the clearance kept)"},
+    {"speed_limited", &ControlStats::speed_limited, "agent-steps", "lbf: v_max bound the velocity"},
+    {"deadlocks_detected", &ControlStats::deadlocks_detected, "agent-windows",
+     "lbf, cbf-qp: an agent was found without progress over a window; each starts a detour"},
+    {"deadlocks_resolved", &ControlStats::deadlocks_resolved, "agents",
      "lbf, cbf-qp: of those, ones that made progress after their detour, or arrived"},
 }};
 
 inline constexpr std::array<CounterInfo<RunCounters>, 5> kRunCounters = {{
-    {"safety_violations", &RunCounters::safety_violations,
-     "pair-states (evaluated states, every step) with a centre distance below d_c"},
-    {"collisions", &RunCounters::collisions, "pair-states with a centre distance below the sum of the radii"},
-    {"barrier_increases", &RunCounters::barrier_increases,
-     "steps in which B_i of some moving agent grew (controllers with a barrier)"},
-    {"left_workspace", &RunCounters::left_workspace, "agents that were ever farther than R from the centre"},
-    {"rejected_steps", &RunCounters::rejected_steps,
-     "proposed steps that the certification rejected (each halves the step)"},
+    {"safety_violations", &RunCounters::safety_violations, "pair-states",
+     "sum over evaluated states of the pairs whose centres are closer than d_c: each kinetic pair once per "
+     "state, each kinetic-static pair too, arrived agents included (a pair too close for 100 states counts 100)"},
+    {"collisions", &RunCounters::collisions, "pair-states",
+     "the subset of those whose centres are closer than r + r_j (r_j = r for a kinetic agent, the static "
+     "agent's radius otherwise)"},
+    {"barrier_increases", &RunCounters::barrier_increases, "steps",
+     "steps k >= 1 where B_i(x_k) > B_i(x_{k-1}) + 1e-12 abs(B_i(x_{k-1})) for some agent that had not arrived "
+     "before the step (each B_i against that state's nearest agent, so a change of neighbour can raise it). "
+     "0 for controllers without a barrier"},
+    {"left_workspace", &RunCounters::left_workspace, "agents",
+     "agents whose centre was ever farther than R from the origin after a step, each counted once"},
+    {"rejected_steps", &RunCounters::rejected_steps, "steps",
+     "proposed steps that the certification rejected (each then halved)"},
 }};
 
 // a member without its row in the table fails here

@@ -49,7 +49,7 @@ struct Summary {
 nlohmann::ordered_json to_json(const Summary& s);
 
 /// The Markdown table of summary.json's counters (counters.hpp's tables), as docs/outputs.md
-/// holds it: `| counter | meaning |`, the step's counters, then the controller's.
+/// holds it: `| counter | unit | meaning |`, the step's counters, then the controller's.
 std::string counters_markdown();
 
 }  // namespace ftnav

@@ -30,6 +30,7 @@
 #include <cmath>
 #include <vector>
 
+#include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/vec.hpp"
@@ -51,26 +52,17 @@ struct ApfOptions {
 
 // scratch of one run
 struct ApfWorkspace final : ControllerWorkspaceOf<ApfWorkspace> {
+  explicit ApfWorkspace(const Scenario&) {}
   PerThread<std::vector<std::size_t>> neighbours;  ///< per thread: agents within d_c + rho0
   ThreadStats thread_stats;                         ///< counters of each thread during compute()
 };
 
-class Apf final : public Controller {
+class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
  public:
   explicit Apf(const ApfOptions& o) : o_(o) {}
   std::string_view name() const override { return "apf"; }
   bool uses_barrier() const override { return false; }
-  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const override {
-    return std::make_unique<ApfWorkspace>();
-  }
-
-  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
-               ControlStats& stats) const override {
-    auto& w = static_cast<ApfWorkspace&>(*ws);
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
-  }
-
- private:
+  // ControllerImpl calls it with the scenario's dimension
   template <int D>
   void run(const ControlInput& in, ApfWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -121,6 +113,8 @@ class Apf final : public Controller {
     });
     w.thread_stats.sum_into(stats);
   }
+
+ private:
 
   ApfOptions o_;
 };

@@ -23,7 +23,7 @@
 // A static or arrived j has u_j = 0 (the simulation holds arrived agents still), so i alone
 // must meet the whole bound: rho = 1.
 //
-// Discrete time (option discrete_guard, default on): ftnav integrates with explicit Euler, and
+// Discrete time (option discrete_guard, default on): with the default integrator, explicit Euler,
 //   h(t + dt) = h + dt 2 (x_i - x_j)^T (u_i - u_j) + dt^2 ||u_i - u_j||^2 >= h - dt beta(h).
 // With beta(h) = min(gamma h^p, h / dt) for h >= 0 the step therefore never leaves the safe set
 // (h(t + s dt) >= (1 - s) h for s in [0, 1], also within the step). The cap changes nothing
@@ -89,6 +89,7 @@
 #include <numbers>
 #include <vector>
 
+#include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/output.hpp"
 #include "solvers/rotation.hpp"
@@ -186,7 +187,7 @@ struct Memory {
 
 /// cbf-qp's memory between steps (deadlock windows) and its scratch.
 struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
-  explicit CbfQpWorkspace(std::size_t n) : memory(n) {}
+  explicit CbfQpWorkspace(const Scenario& s) : memory(s.N()) {}
   std::vector<Memory> memory;  ///< (N) deadlock bookkeeping
   struct Scratch {
     std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
@@ -198,29 +199,21 @@ struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
   ThreadStats thread_stats;    ///< counters of each thread during compute()
 };
 
-class CbfQp final : public Controller {
+class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
  public:
   explicit CbfQp(const CbfOptions& o)
       : o_(o), polygon2_(speed_polytope<2>(o.max_speed)), polygon3_(speed_polytope<3>(o.max_speed)) {}
   std::string_view name() const override { return "cbf-qp"; }
   bool uses_barrier() const override { return false; }
-  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario& s) const override {
-    return std::make_unique<CbfQpWorkspace>(s.N());
-  }
-
-  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
-               ControlStats& stats) const override {
-    auto& w = static_cast<CbfQpWorkspace&>(*ws);
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
-  }
-
- private:
   // beta(h) [m^2/s] of the certificate, with the discrete-time cap for h >= 0
   double beta(double h, double dt) const {
     const double b = o_.gamma * (h < 0.0 ? -1.0 : 1.0) * std::pow(std::abs(h), o_.exponent);
     return (o_.discrete_guard && h >= 0.0) ? std::min(b, h / dt) : b;
   }
 
+  // Over 80 lines: the per-agent stages (nominal, detour, rows, the QP and its two fallbacks)
+  // in the order docs/controllers.md gives them, in the one parallel loop.
+  // ControllerImpl calls it with the scenario's dimension
   template <int D>
   void run(const ControlInput& in, CbfQpWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -309,6 +302,8 @@ class CbfQp final : public Controller {
     });
     w.thread_stats.sum_into(stats);
   }
+
+ private:
 
   // Deadlock bookkeeping, once per step (not at intermediate stages): every W seconds each
   // moving agent must have made kProgressFraction of the nominal's progress, else it detours.

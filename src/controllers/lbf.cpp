@@ -1,24 +1,35 @@
 // lbf: the paper's barrier and finite-time rate, made well-posed (docs/controllers.md, "lbf").
 //
 // For agent i with nearest agent j (x_j, v_j known at the same instant), B_i, g, h as in
-// barrier.hpp, the velocity is the one closest to the paper's nominal
-//     v_nom = -k1 ||g||^(alpha-1) g
-// that satisfies, in order of priority (a lower one is dropped when the set is empty):
-//     clearance  d/dt ||x_i - x_j|| >= -kappa (d - d_c)   i.e.  -u . v_i <= kappa (d - d_c) - u . v_j
-//     safety     dB_i/dt <= 0                                    g . v_i <= -h . v_j
-//     rate       dB_i/dt <= -k1 ||g||^(alpha+1)                  g . v_i <= -k1 ||g||^(alpha+1) - h . v_j
-// (the rate implies the safety row, so the first set is {rate, clearance}, then {safety,
-// clearance}, then {clearance}). That is a projection onto 1-2 half-spaces: no division that
-// can blow up. Neighbour velocities are the simultaneous ones (MATH.md item 6): a mutual
-// nearest pair is one projection in (v_i, v_j) with both agents' rows and one clearance row,
-// and every other agent is solved after the agent it looks at. Optional speed limit v_max.
-// Deadlocks (no progress over a window) get a detour: a tangential push around the nearest
-// agent with a fixed rotational sense, with the clearance still hard.
+// barrier.hpp, e = x_i - tau_i, u = (x_i - x_j) / d, the velocity is the Euclidean projection of
+// the nominal
+//     v_nom = -k1 ||e||^(alpha-1) e          (option nominal = "goal", the default: the
+//                                             finite-time law towards the goal)
+//     v_nom = -k1 ||g||^(alpha-1) g          (nominal = "barrier": the paper's gradient term)
+// onto the rows of the first acceptable level (a level whose rows leave nothing, or whose
+// result is not acceptable, gives way to the next):
+//     clearance  d/dt ||x_i - x_j|| >= -kappa (d - d_c')   -u . v_i <= kappa (d - d_c') - u . v_j
+//     crowd      the same against up to kCrowd other agents within clearance_radius, closest
+//                first, half responsibility against a moving one:  -u_ik . v_i <= s kappa (d_ik - d_c')
+//     safety     dB_i/dt <= 0                                     g . v_i <= -h . v_j
+//     rate       dB_i/dt <= -k1 ||g||^(alpha+1)                   g . v_i <= -k1 ||g||^(alpha+1) - h . v_j
+// level 0 {clearance, crowd, safety, rate}, accepted if it does not move away from the goal;
+// level 1 {clearance, crowd, safety}; level 2 {clearance, crowd}; level 3 the clearance against
+// the nearest at half responsibility with its velocity ignored (v_i = 0 always meets it). Each
+// level is a projection onto at most 2 + kCrowd half-spaces (solvers/projection.hpp): no
+// division that can blow up. d_c' = d_c (1 + 1e-6).
+// Neighbour velocities are the simultaneous ones (docs/theory.md, Fact 6): a mutual nearest
+// pair is one projection in (v_i, v_j) with both agents' rows and one clearance row, and every
+// other agent is solved after the agent it looks at (solvers/neighbor_order.hpp), level by level
+// of that order over the threads (solvers/task_levels.hpp). Optional speed limit v_max (the hard
+// rows kept). Deadlocks (no progress over a window) get a detour: a tangential push around the
+// nearest agent with a fixed rotational sense, starting at level 2, with the clearance still hard.
 #include <cmath>
 
 #include "solvers/neighbor_order.hpp"
 #include "solvers/task_levels.hpp"
 #include "solvers/projection.hpp"
+#include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/output.hpp"
 #include "solvers/rotation.hpp"
@@ -53,7 +64,7 @@ struct Memory {
 
 /// lbf's memory between steps (deadlock windows) and its scratch.
 struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
-  explicit LbfWorkspace(std::size_t n) : memory(n) {}
+  explicit LbfWorkspace(const Scenario& s) : memory(s.N()) {}
   std::vector<Memory> memory;             ///< (N) deadlock bookkeeping
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
@@ -63,23 +74,13 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   ThreadStats thread_stats;               ///< counters of each thread during compute()
 };
 
-class Lbf final : public Controller {
+class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
  public:
   explicit Lbf(LbfOptions o) : o_(o) {}
   std::string_view name() const override { return "lbf"; }
   bool uses_barrier() const override { return true; }
   bool certified_by_default() const override { return true; }
-  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario& s) const override {
-    return std::make_unique<LbfWorkspace>(s.N());
-  }
-
-  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
-               ControlStats& stats) const override {
-    auto& w = static_cast<LbfWorkspace&>(*ws);
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
-  }
-
- private:
+  // ControllerImpl calls it with the scenario's dimension
   template <int D>
   void run(const ControlInput& in, LbfWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -115,6 +116,8 @@ class Lbf final : public Controller {
     }
     w.thread_stats.sum_into(stats);
   }
+
+ private:
 
   // the rows of one agent's problem, in the unknowns (v_i) or (v_i, v_j)
   template <int D>
@@ -305,7 +308,7 @@ class Lbf final : public Controller {
 
   // With the goal-directed nominal, the finite-time rate of B_i is kept only while it can be
   // met without moving away from the goal (e . v_i <= 0): B_i far from the goal is dominated by
-  // the clearance term (MATH.md item 3), and meeting its rate by fleeing a neighbour is what
+  // the clearance term (docs/theory.md, Fact 3), and meeting its rate by fleeing a neighbour is what
   // stalls the paper's law between neighbours.
   template <int D, class V>
   bool retreats(const V& w, const Vec<D>& e) const {

@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "solvers/orca_lp.hpp"
+#include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/error.hpp"
@@ -67,6 +68,7 @@ struct Candidate {
 
 // scratch of one run: a slot per thread, reused across agents and steps
 struct OrcaWorkspace final : ControllerWorkspaceOf<OrcaWorkspace> {
+  explicit OrcaWorkspace(const Scenario&) {}
   struct Scratch {
     std::vector<Candidate> near, statics;
     std::vector<orca::HalfSpace<2>> h2;
@@ -80,7 +82,7 @@ struct OrcaWorkspace final : ControllerWorkspaceOf<OrcaWorkspace> {
   ThreadStats thread_stats;  ///< counters of each thread during compute()
 };
 
-class Orca final : public Controller {
+class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
  public:
   Orca(const Scenario& s, const OrcaOptions& o) : o_(o) {
     // one grid query per agent reaches every kinetic and static neighbour it may use
@@ -91,17 +93,9 @@ class Orca final : public Controller {
   std::string_view name() const override { return "orca"; }
   bool uses_barrier() const override { return false; }
 
-  std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const override {
-    return std::make_unique<OrcaWorkspace>();
-  }
-
-  void compute(const ControlInput& in, ControllerWorkspace* ws, std::span<double> v,
-               ControlStats& stats) const override {
-    auto& w = static_cast<OrcaWorkspace&>(*ws);
-    with_dimension(in.scenario.dimension, [&](auto d) { run<decltype(d)::value>(in, w, v, stats); });
-  }
-
- private:
+  // Over 80 lines: the per-agent stages of RVO2's computeNewVelocity (neighbours, half-spaces,
+  // preferred velocity, program) in its order, in the one parallel loop.
+  // ControllerImpl calls it with the scenario's dimension
   template <int D>
   void run(const ControlInput& in, OrcaWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -187,6 +181,8 @@ class Orca final : public Controller {
     });
     w.thread_stats.sum_into(stats);
   }
+
+ private:
 
   /// Centre distance ORCA keeps from static agent k [m]: rho plus its radius r_s inflated by
   /// the same margin rho - r as the kinetic agents, i.e. r_s + 2 rho - r (at least rho).
