@@ -134,6 +134,8 @@ void UniformGrid::Layer::build(int dim_in, std::span<const double> points) {
   copy_in_slot_order(points);
 }
 
+// Over 80 lines: the sparse layer's build is one counting sort of rows, then of cells within
+// each row, then the run tables; split, its steps would pass half a dozen arrays around.
 void UniformGrid::Layer::build_sparse(std::span<const double> points, const double* bl, const double* bh,
                                       std::size_t occupied) {
   const std::size_t n = points.size() / dim;

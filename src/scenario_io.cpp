@@ -159,6 +159,8 @@ const std::vector<std::string> kTopFields = {
 
 }  // namespace
 
+// Over 80 lines: every top-level field read and checked once, in the order of
+// docs/scenario-format.md; each reading is two lines, and they read best in one place.
 Scenario scenario_from_json(const json& doc, const std::string& source) {
   ObjectReader top(doc, "", source, kTopFields);
   Scenario s;

@@ -99,6 +99,8 @@ void keep_worst(std::vector<VerifyFinding>& v, const VerifyFinding& f, std::size
   if (v.size() > cap) v.pop_back();
 }
 
+// Over 80 lines: one pass over the frames that computes every check of the report together
+// (distances, B, its increases, the rate), so each frame is read once.
 template <int D>
 void check(const Scenario& s, const Frames& f, std::size_t worst, VerifyReport& r) {
   const std::size_t n = s.N(), m = s.M(), frames = f.t.size();

@@ -5,6 +5,8 @@
 
 namespace ftnav {
 
+// Over 80 lines: the rows' scaling, the feasibility test and the search over active sets (one
+// and two rows in closed form), one algorithm that reads best whole.
 bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const SmallRhs& b, SmallVec& w,
                              double tol) {
   // rows scaled to unit normals first: a barrier row's normal can be 1e9 times a clearance

@@ -45,6 +45,8 @@ void project_on_active(const Vec& u_nom, const Mat& N, const Vec& b_W, Vec& u, V
 
 }  // namespace
 
+// Over 80 lines: Goldfarb and Idnani's dual active-set method, step by step as in their paper
+// (add a violated row, take a full or partial step, drop a row), one loop that reads best whole.
 SmallQp::Status SmallQp::solve(const Eigen::Ref<const Eigen::VectorXd>& u_nom_in,
                                const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::VectorXd>& b) {
   const Eigen::Index n = u_nom_in.size(), m = A.rows();
