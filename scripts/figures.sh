@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # The figures of the README: both paper examples (paper section V) with the paper's
 # controller (lbf-paper) and ours (lbf), each plotted by `ftnav plot`, then the chosen PNGs
-# copied into docs/figures/. Builds nothing: FTNAV is the built tool (default
+# copied into FIGURES (default out/figures; scripts/paper-examples.sh --update-docs sets
+# docs/figures, the README's). Builds nothing: FTNAV is the built tool (default
 # build/release/apps/ftnav). Runs go to out/<example>-<controller>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FTNAV=${FTNAV:-build/release/apps/ftnav}
+FIGURES=${FIGURES:-out/figures}
 if [ ! -x "$FTNAV" ]; then
   echo "error: $FTNAV: no such executable; build first (scripts/build.sh) or set FTNAV" >&2
   exit 1
 fi
-mkdir -p docs/figures
+mkdir -p "$FIGURES"
 for example in paper-example-1 paper-example-2; do
   for controller in lbf-paper lbf; do
     dir=out/$example-$controller
@@ -18,8 +20,8 @@ for example in paper-example-1 paper-example-2; do
     "$FTNAV" run "$example" --controller "$controller" --out "$dir" --record-every 20
     "$FTNAV" plot "$dir" --quiet
     for figure in distances snapshots barrier; do
-      cp "$dir/$figure.png" "docs/figures/$example-$controller-$figure.png"
+      cp "$dir/$figure.png" "$FIGURES/$example-$controller-$figure.png"
     done
   done
 done
-ls -l docs/figures/*.png
+ls -l "$FIGURES"/*.png
