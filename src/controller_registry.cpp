@@ -70,6 +70,22 @@ OptionSpec OptionSpec::choice(std::string key, std::vector<std::string> choices,
   return s;
 }
 
+std::string OptionSpec::range_text() const {
+  return "[" + (lo_of ? lo_text : format_number(lo)) + ", " + (hi_of ? hi_text : format_number(hi)) + "]";
+}
+
+OptionSpec OptionSpec::at_least(std::string text, std::function<double(const Scenario&)> f) && {
+  lo_text = std::move(text);
+  lo_of = std::move(f);
+  return std::move(*this);
+}
+
+OptionSpec OptionSpec::at_most(std::string text, std::function<double(const Scenario&)> f) && {
+  hi_text = std::move(text);
+  hi_of = std::move(f);
+  return std::move(*this);
+}
+
 OptionSpec OptionSpec::boolean(std::string key, bool default_value, std::string doc) {
   return spec(std::move(key), Type::boolean, default_value ? "true" : "false", std::move(doc));
 }
@@ -88,9 +104,15 @@ void OptionReader::check_all(const std::string& controller) const {
     switch (spec->type) {
       case OptionSpec::Type::number: {
         if (!value.is_number()) fail(key, "expected a number");
-        const double x = value.get<double>();
-        if (!std::isfinite(x) || x < spec->lo || x > spec->hi)
-          fail(key, "must be in [" + format_number(spec->lo) + ", " + format_number(spec->hi) + "]");
+        const double x = value.get<double>(), lo = spec->low(scenario_), hi = spec->high(scenario_);
+        if (!std::isfinite(x) || x < lo || x > hi) {
+          // a bound from the scenario is named with its value: "[d_c = 2, 1e+12]"
+          auto bound = [](const std::string& text, double v) {
+            return text.empty() ? format_number(v) : text + " = " + format_number(v);
+          };
+          fail(key, "must be in [" + bound(spec->lo_of ? spec->lo_text : "", lo) + ", " +
+                        bound(spec->hi_of ? spec->hi_text : "", hi) + "]");
+        }
         break;
       }
       case OptionSpec::Type::choice: {
@@ -140,7 +162,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Scena
   for (const ControllerInfo& c : table()) {
     names.push_back(c.name);
     if (name != c.name) continue;
-    const OptionReader reader(scenario.options, c.options, source);
+    const OptionReader reader(scenario, c.options, source);
     reader.check_all(name);
     return c.make(scenario, reader);
   }

@@ -39,7 +39,7 @@ void print_controllers(const ControllersArgs& a) {
     if (!a.options) continue;
     for (const OptionSpec& o : c.options) {
       std::cout << "    " << o.key << " (" << type_name(o.type) << ", default " << o.default_text;
-      if (o.type == OptionSpec::Type::number) std::cout << ", in [" << format_number(o.lo) << ", " << format_number(o.hi) << "]";
+      if (o.type == OptionSpec::Type::number) std::cout << ", in " << o.range_text();
       if (o.type == OptionSpec::Type::choice) {
         std::cout << ", one of";
         for (const auto& x : o.choices) std::cout << " " << x;

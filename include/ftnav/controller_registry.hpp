@@ -32,6 +32,19 @@ struct OptionSpec {
   double lo = -std::numeric_limits<double>::infinity();  ///< number: range [lo, hi]
   double hi = std::numeric_limits<double>::infinity();
   std::vector<std::string> choices;  ///< choice: the values allowed
+  /// number: a bound that depends on the scenario (lbf's clearance_radius >= d_c, orca's
+  /// pref_speed <= its max_speed), replacing lo or hi where set; the text names it ("d_c").
+  std::function<double(const Scenario&)> lo_of, hi_of;
+  std::string lo_text, hi_text;
+
+  /// The range of a number for this scenario: [low(s), high(s)].
+  double low(const Scenario& s) const { return lo_of ? lo_of(s) : lo; }
+  double high(const Scenario& s) const { return hi_of ? hi_of(s) : hi; }
+  /// "[lo, hi]" as users read it, with the names of scenario bounds: "[d_c, 1e+12]".
+  std::string range_text() const;
+  /// The same spec with a lower (upper) bound from the scenario.
+  OptionSpec at_least(std::string text, std::function<double(const Scenario&)> f) &&;
+  OptionSpec at_most(std::string text, std::function<double(const Scenario&)> f) &&;
 
   static OptionSpec number(std::string key, std::string default_text, double lo, double hi, std::string doc);
   static OptionSpec choice(std::string key, std::vector<std::string> choices, std::string doc);  ///< default: first
@@ -43,8 +56,8 @@ struct OptionSpec {
 /// factory runs, so a factory only reads (and checks what depends on the scenario, by fail()).
 class OptionReader {
  public:
-  OptionReader(const nlohmann::json& options, const std::vector<OptionSpec>& specs, std::string source)
-      : options_(options), specs_(specs), source_(std::move(source)) {}
+  OptionReader(const Scenario& scenario, const std::vector<OptionSpec>& specs, std::string source)
+      : scenario_(scenario), options_(scenario.options), specs_(specs), source_(std::move(source)) {}
   bool has(const std::string& key) const { return options_.contains(key); }
   double number(const std::string& key, double fallback) const;
   std::string choice(const std::string& key) const;  ///< the spec's first choice if not given
@@ -55,6 +68,7 @@ class OptionReader {
   void check_all(const std::string& controller) const;
 
  private:
+  const Scenario& scenario_;
   const nlohmann::json& options_;
   const std::vector<OptionSpec>& specs_;
   std::string source_;

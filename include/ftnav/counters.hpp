@@ -1,7 +1,7 @@
 // The counters of a run, declared once: each struct below is listed field by field in a table
 // (name, member, meaning), and everything that shows the counters is made from the tables:
 // the sums (operator+=), summary.json, the suite's columns (src/suite.cpp) and the table of
-// docs/outputs.md (`ftnav controllers --counters` prints it; tests/counters_test.cpp checks
+// docs/outputs.md (`ftnav controllers --counters` prints it; tests/summary_test.cpp checks
 // that the docs hold it). A new counter is one member and one row of its table.
 #pragma once
 

@@ -107,7 +107,10 @@ py::dict option_dict(const ftnav::OptionSpec& o) {
   d["type"] = type_name(o.type);
   d["default"] = o.default_text;
   d["doc"] = o.doc;
-  if (o.type == ftnav::OptionSpec::Type::number) d["range"] = py::make_tuple(o.lo, o.hi);
+  if (o.type == ftnav::OptionSpec::Type::number) {
+    d["range"] = py::make_tuple(o.lo, o.hi);  // the static bounds; range_text names a scenario's
+    d["range_text"] = o.range_text();
+  }
   if (o.type == ftnav::OptionSpec::Type::choice) d["choices"] = o.choices;
   return d;
 }

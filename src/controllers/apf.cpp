@@ -32,7 +32,6 @@
 
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
-#include "ftnav/output.hpp"
 #include "ftnav/vec.hpp"
 #include "neighbors.hpp"
 #include "parallel.hpp"
@@ -128,8 +127,17 @@ ControllerInfo controller_apf() {
           {O::number("k_att", "1", 1e-9, 1e9, "[1/s] attractive gain"),
            O::number("attractive_radius", "max_speed / k_att", 1e-9, 1e12, "[m] d*: quadratic inside, conic outside"),
            O::number("k_rep", "1", 0.0, 1e12, "[m^4/s] repulsive gain"),
-           O::number("rho0", "d_c", 0.0, 1e6, "[m] influence clearance, > rho_floor"),
-           O::number("rho_floor", "1e-3", 1e-12, 1e6, "[m] smallest clearance used in the repulsion"),
+           O::number("rho0", "d_c", 0.0, 1e6, "[m] influence clearance")
+               .at_least("rho_floor (1 + 1e-9)", [](const Scenario& s) {
+                 // rho_floor as given, else its default (an out-of-range rho_floor fails on its own)
+                 const auto& f = s.options.contains("rho_floor") ? s.options["rho_floor"] : nlohmann::json(1e-3);
+                 return (f.is_number() ? f.get<double>() : 1e-3) * (1.0 + 1e-9);
+               }),
+           O::number("rho_floor", "1e-3", 1e-12, 1e6, "[m] smallest clearance used in the repulsion")
+               .at_most("rho0 / (1 + 1e-9)", [](const Scenario& s) {
+                 const auto& r = s.options.contains("rho0") ? s.options["rho0"] : nlohmann::json(s.params.d_c);
+                 return (r.is_number() ? r.get<double>() : s.params.d_c) / (1.0 + 1e-9);
+               }),
            O::number("max_speed", "5", 1e-9, 1e9, "[m/s] speed limit")},
           [](const Scenario& s, const OptionReader& options) {
             ApfOptions o;
@@ -138,9 +146,7 @@ ControllerInfo controller_apf() {
             o.attractive_radius = options.number("attractive_radius", o.max_speed / o.k_att);
             o.k_rep = options.number("k_rep", o.k_rep);
             o.rho_floor = options.number("rho_floor", o.rho_floor);
-            o.rho0 = options.number("rho0", s.params.d_c);
-            if (!(o.rho0 >= o.rho_floor * (1.0 + 1e-9)))
-              options.fail("rho0", "must be greater than rho_floor = " + format_number(o.rho_floor));
+            o.rho0 = options.number("rho0", s.params.d_c);  // > rho_floor: both specs say so
             return std::make_unique<Apf>(o);
           }};
 }

@@ -91,7 +91,6 @@
 
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
-#include "ftnav/output.hpp"
 #include "solvers/rotation.hpp"
 #include "solvers/small_qp.hpp"
 #include "ftnav/vec.hpp"
@@ -367,7 +366,8 @@ ControllerInfo controller_cbf_qp() {
            O::number("max_speed", "5", 1e-9, 1e9, "[m/s] speed limit"),
            O::number("gamma", "100", 1e-12, 1e12, "[m^(2-2p)/s] barrier gain"),
            O::number("exponent", "3", 1e-3, 10.0, "p in beta(h) = gamma sign(h) |h|^p"),
-           O::number("sensing_radius", "5 d_c", 0.0, 1e9, "[m] neighbours within this centre distance, >= d_c"),
+           O::number("sensing_radius", "5 d_c", 0.0, 1e9, "[m] neighbours within this centre distance")
+               .at_least("d_c", [](const Scenario& s) { return s.params.d_c; }),
            O::boolean("discrete_guard", true, "beta(h) = min(gamma h^p, h / dt) for h >= 0: no step across h = 0"),
            O::number("deadlock_window", "1", 0.0, 1e9, "[s] window of the progress check; 0: no deadlock detours"),
            O::number("detour_angle", "90", 1e-9, 180.0 - 1e-9, "[deg] centre of the detour's turn of the nominal"),
@@ -379,8 +379,6 @@ ControllerInfo controller_cbf_qp() {
             o.gamma = options.number("gamma", o.gamma);
             o.exponent = options.number("exponent", o.exponent);
             o.sensing_radius = options.number("sensing_radius", 5.0 * s.params.d_c);
-            if (o.sensing_radius < s.params.d_c)
-              options.fail("sensing_radius", "must be at least d_c = " + format_number(s.params.d_c));
             o.discrete_guard = options.boolean("discrete_guard", o.discrete_guard);
             o.deadlock_window = options.number("deadlock_window", o.deadlock_window);
             o.detour_angle = options.number("detour_angle", o.detour_angle);

@@ -31,7 +31,6 @@
 #include "solvers/projection.hpp"
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
-#include "ftnav/output.hpp"
 #include "solvers/rotation.hpp"
 #include "ftnav/barrier.hpp"
 #include "neighbors.hpp"
@@ -414,7 +413,8 @@ ControllerInfo controller_lbf() {
        O::number("deadlock_progress", "0.1", 0.0, 1e9, "[m] an agent that gets less closer to its goal in a window is deadlocked"),
        O::choice("nominal", {"goal", "barrier"},
                  "v_nom: the finite-time law towards the goal, or the paper's gradient -k1 ||g||^(alpha-1) g"),
-       O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row, >= d_c")},
+       O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row")
+           .at_least("d_c", [](const Scenario& s) { return s.params.d_c; })},
       [](const Scenario& s, const OptionReader& o) {
         LbfOptions opt;
         opt.simultaneous = o.choice("neighbor_velocity") == "simultaneous";
@@ -426,8 +426,6 @@ ControllerInfo controller_lbf() {
         opt.deadlock_window = o.number("deadlock_window", opt.deadlock_window);
         opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress);
         opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
-        if (opt.clearance_radius < s.params.d_c)
-          o.fail("clearance_radius", "must be at least d_c = " + format_number(s.params.d_c));
         opt.goal_nominal = o.choice("nominal") == "goal";
         return std::make_unique<Lbf>(opt);
       }};

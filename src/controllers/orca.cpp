@@ -36,7 +36,6 @@
 #include "solvers/orca_lp.hpp"
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
-#include "ftnav/output.hpp"
 #include "ftnav/error.hpp"
 #include "neighbors.hpp"
 #include "parallel.hpp"
@@ -205,7 +204,11 @@ ControllerInfo controller_orca() {
            O::number("time_horizon", "10", 1e-6, 1e6, "[s] tau against kinetic agents"),
            O::number("time_horizon_obst", "10", 1e-6, 1e6, "[s] tau against static agents"),
            O::number("max_speed", "2", 0.0, 1e6, "[m/s] speed limit"),
-           O::number("pref_speed", "max_speed", 0.0, 1e6, "[m/s] preferred speed, at most max_speed"),
+           O::number("pref_speed", "max_speed", 0.0, 1e6, "[m/s] preferred speed")
+               .at_most("max_speed", [](const Scenario& s) {
+                 const auto& m = s.options.contains("max_speed") ? s.options["max_speed"] : nlohmann::json(2.0);
+                 return m.is_number() ? m.get<double>() : 2.0;
+               }),
            O::number("radius", "d_c / 2", 1e-6, 1e6, "[m] the radius ORCA plans with")},
           [](const Scenario& s, const OptionReader& options) {
             OrcaOptions o;
@@ -217,8 +220,6 @@ ControllerInfo controller_orca() {
             o.time_horizon_obst = options.number("time_horizon_obst", o.time_horizon_obst);
             o.max_speed = options.number("max_speed", o.max_speed);
             o.pref_speed = options.number("pref_speed", o.max_speed);
-            if (o.pref_speed > o.max_speed)
-              options.fail("pref_speed", "must be at most max_speed = " + format_number(o.max_speed));
             o.radius = options.number("radius", 0.5 * s.params.d_c);
             return std::make_unique<Orca>(s, o);
           }};
