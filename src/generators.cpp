@@ -37,7 +37,8 @@ class DartBoard {
  public:
   DartBoard(int dim, double cell) : dim_(dim), cell_(cell) {}
 
-  bool clear(const double* p, double d_c) const {
+  /// No point closer than its pair's safety distance to p: d_c + (r_p - r) + (r_q - r).
+  bool clear(const double* p, double d_c, double excess_p) const {
     std::int64_t c[3] = {0, 0, 0};
     for (int k = 0; k < dim_; ++k) c[k] = cell_of(p[k]);
     std::int64_t o[3] = {0, 0, 0};
@@ -50,17 +51,19 @@ class DartBoard {
           for (std::size_t q : it->second) {
             double d2 = 0.0;
             for (int k = 0; k < dim_; ++k) d2 += (p[k] - points_[q * dim_ + k]) * (p[k] - points_[q * dim_ + k]);
-            if (d2 <= d_c * d_c) return false;
+            const double sd = d_c + excess_p + excess_[q];
+            if (d2 <= sd * sd) return false;
           }
         }
     return true;
   }
 
-  void add(const double* p) {
+  void add(const double* p, double excess) {
     std::int64_t c[3] = {0, 0, 0};
     for (int k = 0; k < dim_; ++k) c[k] = cell_of(p[k]);
     cells_[key(c[0], c[1], c[2])].push_back(points_.size() / dim_);
     points_.insert(points_.end(), p, p + dim_);
+    excess_.push_back(excess);
   }
 
  private:
@@ -77,33 +80,43 @@ class DartBoard {
   int dim_;
   double cell_;
   std::vector<double> points_;
+  std::vector<double> excess_;  ///< r_q - r of each point [m]
   std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells_;
 };
 
 }  // namespace
 
-bool generate_random(Scenario& s, std::size_t count) {
+bool generate_random(Scenario& s, std::size_t count, double radius_lo, double radius_hi) {
   const int dim = s.dimension;
-  const double d_c = s.params.d_c;
-  const double inner = s.R - d_c - s.params.r;  // sample radius: clear of the fence
-  if (inner <= 0.0) return false;
+  const double d_c = s.params.d_c, r = s.params.r;
   Random rng(s.seed);
+  // the radii first, each uniform in [lo, hi] (no draw when every agent has radius r)
+  s.radius.clear();
+  if (radius_lo != r || radius_hi != r) {
+    s.radius.resize(count);
+    for (double& r_i : s.radius) r_i = radius_lo + (radius_hi - radius_lo) * rng.uniform();
+  }
+  // the board's cell: at least the largest safety distance of any pair
+  const double excess_max = std::max({0.0, radius_hi - r, s.largest_excess()});
   auto fill = [&](std::vector<double>& out) {
-    DartBoard board(dim, d_c);
-    for (std::size_t k = 0; k < s.M(); ++k) board.add(&s.static_position[k * dim]);
+    DartBoard board(dim, d_c + 2.0 * excess_max);
+    for (std::size_t k = 0; k < s.M(); ++k) board.add(&s.static_position[k * dim], s.static_radius[k] - r);
     out.assign(count * dim, 0.0);
     const std::size_t max_tries = 1000 * count + 100000;
     std::size_t placed = 0, tries = 0;
     double p[3] = {0, 0, 0};
     while (placed < count) {
       if (++tries > max_tries) return false;
+      const double excess = s.radius.empty() ? 0.0 : s.radius[placed] - r;
+      const double inner = s.R - d_c - r - excess;  // sample radius: clear of the fence
+      if (inner <= 0.0) return false;
       double r2 = 0.0;
       for (int k = 0; k < dim; ++k) {
         p[k] = inner * (2.0 * rng.uniform() - 1.0);
         r2 += p[k] * p[k];
       }
-      if (r2 >= inner * inner || !board.clear(p, d_c)) continue;
-      board.add(p);
+      if (r2 >= inner * inner || !board.clear(p, d_c, excess)) continue;
+      board.add(p, excess);
       std::copy(p, p + dim, &out[placed * dim]);
       ++placed;
     }

@@ -3,6 +3,7 @@
 
 #include "ftnav/builtin.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -118,8 +119,9 @@ struct PointSet {
   std::function<std::string(std::size_t)> name;
 };
 
-// Checks that starts (or goals) are inside the workspace, more than d_c from each other and
-// from every static agent. O(n) through the grid.
+// Checks that starts (or goals) are inside the workspace, farther than their pair's safety
+// distance (d_c for two agents of radius r) from each other and from every static agent. O(n)
+// through the grid.
 void check_separation(const Scenario& s, const PointSet& pts, const std::string& source) {
   const int dim = s.dimension;
   const std::size_t n = pts.x->size() / dim;
@@ -133,11 +135,15 @@ void check_separation(const Scenario& s, const PointSet& pts, const std::string&
   }
   UniformGrid grid;
   grid.build(dim, *pts.x, s.static_position);
+  const double excess = s.largest_excess();
   for (std::size_t i = 0; i < n; ++i) {
     std::size_t worst = grid.size();
     double worst_d2 = 0.0;
-    grid.for_each_within(&(*pts.x)[i * dim], s.params.d_c, [&](std::size_t j, double d2) {
+    const double reach = s.params.d_c + (s.radius_of(i) - s.params.r) + excess;
+    grid.for_each_within(&(*pts.x)[i * dim], reach, [&](std::size_t j, double d2) {
       if (j == i || (j < n && j < i)) return;  // each kinetic pair once, reported at the lower index
+      const double sd = s.safety_distance(i, j);
+      if (d2 > sd * sd) return;
       if (worst == grid.size() || d2 < worst_d2 || (d2 == worst_d2 && j < worst)) {
         worst = j;
         worst_d2 = d2;
@@ -147,15 +153,17 @@ void check_separation(const Scenario& s, const PointSet& pts, const std::string&
     const std::string other =
         worst < n ? pts.name(worst)
                   : "static_agents[" + std::to_string(worst - n) + "] (" + s.static_label[worst - n] + ")";
-    throw InputError(source, pts.name(i), fmt(std::sqrt(worst_d2)) + " m from " + other +
-                                              ", not more than d_c = " + fmt(s.params.d_c));
+    const double sd = s.safety_distance(i, worst);
+    throw InputError(source, pts.name(i),
+                     fmt(std::sqrt(worst_d2)) + " m from " + other + ", not more than " +
+                         (sd == s.params.d_c ? "d_c = " + fmt(sd) : "their safety distance " + fmt(sd)));
   }
 }
 
 const std::vector<std::string> kTopFields = {
     "name", "note", "dimension", "R", "seed", "r", "d_c", "eps", "alpha", "k1",
     "goal_tolerance", "dt", "t_end", "controller", "options", "fence", "agents", "generator",
-    "static_agents", "certified", "integrator"};
+    "static_agents", "certified", "integrator", "max_speed"};
 
 }  // namespace
 
@@ -262,7 +270,12 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
     s.static_label.insert(s.static_label.end(), m, "fence");
   }
 
+  // the speed limit of every agent that gives none [m/s]; 0: none (each controller's own)
+  const double max_speed = top.number("max_speed", 0.0);
+  require(max_speed > 0.0 || !top.has("max_speed"), top, "max_speed", "must be > 0, got " + fmt(max_speed));
+
   // kinetic agents: explicit, or from a generator
+  std::vector<double> radius, speed;  // as given per agent (explicit agents)
   const bool has_agents = top.has("agents"), has_generator = top.has("generator");
   if (has_agents == has_generator)
     top.fail(has_agents ? "generator" : "agents",
@@ -274,11 +287,17 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
     require(!arr.empty(), top, "agents", "needs at least one agent");
     for (std::size_t i = 0; i < arr.size(); ++i) {
       const std::string path = "agents[" + std::to_string(i) + "]";
-      ObjectReader a(arr[i], path, source, {"start", "goal"});
+      ObjectReader a(arr[i], path, source, {"start", "goal", "radius", "max_speed"});
       require(a.has("start"), a, "start", "missing");
       require(a.has("goal"), a, "goal", "missing");
       read_point(a.raw("start"), s.dimension, a.at("start"), source, s.start);
       read_point(a.raw("goal"), s.dimension, a.at("goal"), source, s.goal);
+      radius.push_back(a.number("radius", p.r));
+      require(radius.back() > 0.0, a, "radius", "must be > 0, got " + fmt(radius.back()));
+      require(p.d_c - 2.0 * p.r + 2.0 * radius.back() > 0.0, a, "radius",
+              "with the margin d_c - 2 r = " + fmt(p.d_c - 2.0 * p.r) + " it leaves no safety distance");
+      speed.push_back(a.number("max_speed", max_speed));
+      require(!a.has("max_speed") || speed.back() > 0.0, a, "max_speed", "must be > 0, got " + fmt(speed.back()));
     }
   } else {
     ObjectReader g(top.raw("generator"), "generator", source, {"type", "count", "radius"});
@@ -291,15 +310,37 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
       require(radius > 0.0 && radius < s.R, g, "radius", "must be in (0, R)");
       generate_circle(s, static_cast<std::size_t>(count), radius);
     } else if (type == "random") {
-      require(!g.has("radius"), g, "radius", "only a circle generator takes a radius");
-      if (!generate_random(s, static_cast<std::size_t>(count)))
+      // radius: [lo, hi], each agent's radius uniform in it (the circle's radius is the circle's)
+      double lo = p.r, hi = p.r;
+      if (g.has("radius")) {
+        const json& rr = g.raw("radius");
+        require(rr.is_array() && rr.size() == 2 && rr[0].is_number() && rr[1].is_number(), g, "radius",
+                "expected [lo, hi], the range of the agents' radii [m]");
+        lo = rr[0].get<double>();
+        hi = rr[1].get<double>();
+        require(std::isfinite(lo) && std::isfinite(hi) && lo > 0.0 && lo <= hi, g, "radius",
+                "expected 0 < lo <= hi, got [" + fmt(lo) + ", " + fmt(hi) + "]");
+        require(p.d_c - 2.0 * p.r + 2.0 * lo > 0.0, g, "radius",
+                "lo = " + fmt(lo) + " leaves no safety distance with the margin d_c - 2 r = " +
+                    fmt(p.d_c - 2.0 * p.r));
+      }
+      if (!generate_random(s, static_cast<std::size_t>(count), lo, hi))
         g.fail(g.at("count"), "cannot place " + std::to_string(count) +
-                                  " starts and goals more than d_c apart in the workspace");
+                                  " starts and goals farther apart than their safety distances in the workspace");
     } else {
       const std::string hint = nearest_name(type, {"circle", "random"});
       g.fail(g.at("type"), "unknown generator \"" + type + "\" (expected \"circle\" or \"random\")" +
                                (hint.empty() ? "" : ", did you mean \"" + hint + "\"?"));
     }
+  }
+
+  // radii and speed limits are stored only where some agent differs from the default (the
+  // random generator stores the radii it drew itself)
+  if (has_agents) {
+    if (std::any_of(radius.begin(), radius.end(), [&](double x) { return x != p.r; })) s.radius = radius;
+    if (std::any_of(speed.begin(), speed.end(), [](double x) { return x > 0.0; })) s.max_speed = speed;
+  } else if (max_speed > 0.0) {
+    s.max_speed.assign(s.N(), max_speed);
   }
 
   auto name_of = [&](const char* field) {
@@ -322,8 +363,13 @@ nlohmann::ordered_json to_json(const Scenario& s) {
     return nlohmann::ordered_json(std::vector<double>(a.begin() + i * dim, a.begin() + (i + 1) * dim));
   };
   nlohmann::ordered_json agents = nlohmann::ordered_json::array();
-  for (std::size_t i = 0; i < s.N(); ++i)
+  for (std::size_t i = 0; i < s.N(); ++i) {
     agents.push_back({{"start", point(s.start, i)}, {"goal", point(s.goal, i)}});
+    // per-agent fields only where they differ from the defaults: a scenario without them
+    // writes back as before
+    if (!s.radius.empty() && s.radius[i] != s.params.r) agents.back()["radius"] = s.radius[i];
+    if (!s.max_speed.empty() && s.max_speed[i] > 0.0) agents.back()["max_speed"] = s.max_speed[i];
+  }
   nlohmann::ordered_json statics = nlohmann::ordered_json::array();
   for (std::size_t k = 0; k < s.M(); ++k)
     statics.push_back({{"position", point(s.static_position, k)},
@@ -438,6 +484,13 @@ Scenario resolve_scenario(const std::string& name_or_path, const Overrides& o) {
     }
     throw;
   }
+}
+
+double Scenario::largest_excess() const {
+  double e = 0.0;
+  for (const double r_i : radius) e = std::max(e, r_i - params.r);
+  for (const double r_s : static_radius) e = std::max(e, r_s - params.r);
+  return e;
 }
 
 }  // namespace ftnav

@@ -12,37 +12,52 @@ namespace ftnav {
 
 namespace {
 
-// the metrics of the state x_k: distances (min, pairs below d_c, in contact) and B_i(x_k)
+// the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
+// in contact) and B_i(x_k)
 void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
   const Scenario& s = model.scenario();
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   const Params& p = s.params;
+  const double excess = model.largest_excess(), spread = model.radius_spread();
   const PairTally pairs = reduce_blocks(
       n, PairTally{},
       [&](std::size_t begin, std::size_t end, PairTally& part) {
         for (std::size_t i = begin; i < end; ++i) {
           const double d = st.neighborhood.distance[i];
+          const std::size_t nearest = st.neighborhood.nearest[i];
           part.min_distance = std::min(part.min_distance, d);
-          if (!(d < p.d_c)) continue;
-          // every pair closer than d_c, each kinetic pair once
-          ws.grid.for_each_within(&st.x[i * dim], p.d_c, [&](std::size_t j, double d2) {
-            if (j == i || (j < n && j < i) || !(d2 < p.d_c * p.d_c)) return;
-            ++part.below_d_c;
-            const double contact = p.r + (j < n ? p.r : s.static_radius[j - n]);
+          if (nearest < n + s.M()) part.min_clearance = std::min(part.min_clearance, d - s.safety_distance(i, nearest));
+          // agents of unequal radii: a pair of less clearance than the nearest is within
+          // d + spread (d_ij - r_j < d - r_nearest needs d_ij < d + r_j - r_nearest)
+          if (spread > 0.0 && std::isfinite(d))
+            ws.grid.for_each_within(&st.x[i * dim], d + spread, [&](std::size_t j, double d2) {
+              if (j != i) part.min_clearance = std::min(part.min_clearance, std::sqrt(d2) - s.safety_distance(i, j));
+            });
+          const double reach = p.d_c + (s.radius_of(i) - p.r) + excess;  // the largest safety distance of i
+          if (!(d < reach)) continue;
+          // every pair closer than its safety distance, each kinetic pair once
+          ws.grid.for_each_within(&st.x[i * dim], reach, [&](std::size_t j, double d2) {
+            if (j == i || (j < n && j < i)) return;
+            const double sd = s.safety_distance(i, j);
+            if (!(d2 < sd * sd)) return;
+            ++part.below_safety;
+            const double contact = s.radius_of(i) + s.radius_of(j);
             if (d2 < contact * contact) ++part.in_contact;
           });
         }
       },
       [](PairTally& acc, const PairTally& part) {
         acc.min_distance = std::min(acc.min_distance, part.min_distance);
-        acc.below_d_c += part.below_d_c;
+        acc.min_clearance = std::min(acc.min_clearance, part.min_clearance);
+        acc.below_safety += part.below_safety;
         acc.in_contact += part.in_contact;
       },
       ws.pair_partials);
   st.min_distance_now = pairs.min_distance;
-  st.counters.safety_violations += pairs.below_d_c;
+  st.counters.safety_violations += pairs.below_safety;
   st.counters.collisions += pairs.in_contact;
   st.min_distance = std::min(st.min_distance, st.min_distance_now);
+  st.min_clearance = std::min(st.min_clearance, pairs.min_clearance);
 
   if (st.barrier.empty()) return;
   // B_i(x_k), and the agents whose B grew since x_{k-1}
@@ -53,8 +68,8 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
         [&](std::size_t begin, std::size_t end, std::int64_t& part) {
           for (std::size_t i = begin; i < end; ++i) {
             st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(s.goal.data(), i),
-                                             row<D>(agent_position(s, st, st.neighborhood.nearest[i]), 0), p.d_c,
-                                             p.eps);
+                                             row<D>(agent_position(s, st, st.neighborhood.nearest[i]), 0),
+                                             s.safety_distance(i, st.neighborhood.nearest[i]), p.eps);
             // barrier_prev is NaN for agents that had arrived: they are not steering on B
             if (st.steps > 0 && st.barrier[i] > st.barrier_prev[i] + 1e-12 * std::abs(st.barrier_prev[i])) ++part;
           }
@@ -218,6 +233,7 @@ Summary summarize(const Model& model, const State& st) {
   }
   s.d_c = sc.params.d_c;
   s.min_distance = st.min_distance;
+  s.min_clearance = st.min_clearance;
   s.max_speed = st.max_speed;
   s.counters = st.counters;
   s.control = st.control;
@@ -239,7 +255,7 @@ Summary summarize(const Model& model, const State& st) {
       const double e = st.x[i * dim + k] - sc.goal[i * dim + k];
       e2 += e * e;
     }
-    s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2)});
+    s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i)});
   }
   return s;
 }

@@ -31,7 +31,10 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
                          std::span<const double> nearest_distance) {
   const int dim = s.dimension;
   const std::size_t n = s.N();
-  const double d_c = s.params.d_c;
+  const double d_c = s.params.d_c, r = s.params.r;
+  // every pair's safety distance is at most d_c + (r_i - r) + excess (scenario.hpp)
+  if (!scratch.largest_excess) scratch.largest_excess = s.largest_excess();
+  const double excess = *scratch.largest_excess;
   // Both stages run in the grid's cell order and keep their per-agent data in it: an agent's
   // partners are then its neighbours in that order too, and their coordinates and lengths are
   // read from nearby memory (at 10^6 agents in random index order the reads of x[j] and
@@ -57,17 +60,18 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
 
   // stage: for each moving agent i, the first partner j (in the grid's order) that comes too
   // close; the answer is the one of the lowest i, as a serial search in index order finds it
-  // an agent whose nearest is farther than d_c + len_i + longest (with a relative margin for
-  // the rounding of the lengths) has no partner to search
+  // an agent whose nearest is farther than its largest safety distance + len_i + longest (with
+  // a relative margin for the rounding of the lengths) has no partner to search
   const bool filter = nearest_distance.size() == n;
+  auto reach = [&](std::size_t i) { return d_c + (s.radius_of(i) - r) + excess; };
   auto isolated = [&](std::size_t i, std::size_t q) {
-    return filter && nearest_distance[i] > (d_c + len[q] + longest) * (1.0 + 1e-9);
+    return filter && nearest_distance[i] > (reach(i) + len[q] + longest) * (1.0 + 1e-9);
   };
   // agent i in slot q; its coordinates in the grid are x_i's copy
   auto first_partner = [&](std::size_t i, std::size_t q, PairViolation& hit) {
     bool found = false;
     const double* xi = &at[q * dim];
-    grid.for_each_within_slot(xi, d_c + len[q] + longest, [&](std::size_t j, double d2, std::size_t t) {
+    grid.for_each_within_slot(xi, reach(i) + len[q] + longest, [&](std::size_t j, double d2, std::size_t t) {
       if (found || j == i) return;
       const bool kinetic = j < n;
       if (kinetic && len[t] > 0.0 && j < i) return;  // a pair of moving agents is checked once
@@ -79,8 +83,9 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
       }
       const double closest = closest_approach(p, w, dim);
       const double start = std::sqrt(d2);
-      // below d_c at some instant; a pair that starts below d_c may only move apart
-      if (closest < std::min(d_c, start) * (1.0 - 1e-12)) {
+      // below the pair's safety distance at some instant; a pair that starts below it may
+      // only move apart
+      if (closest < std::min(s.safety_distance(i, j), start) * (1.0 - 1e-12)) {
         hit = {i, j, closest};
         found = true;
       }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -17,8 +18,8 @@ namespace ftnav {
 double closest_approach(const double* p, const double* w, int dim);
 
 /// The first pair (kinetic i, any j) that, moving in straight lines from x to x_new, comes
-/// closer than d_c at some instant of the step (or, if already closer at its start, gets
-/// closer still). `grid` indexes x (kinetic) and the static agents (its copies of them are
+/// closer than its safety distance (Scenario::safety_distance, d_c for two agents of radius r)
+/// at some instant of the step (or, if already closer at its start, gets closer still). `grid` indexes x (kinetic) and the static agents (its copies of them are
 /// read). Returns false if none.
 struct PairViolation {
   std::size_t i = 0, j = 0;
@@ -36,13 +37,15 @@ struct StepCheckScratch {
     PairViolation hit;
   };
   std::vector<First> first_partials;     ///< per block of agents: its first violation
+  std::optional<double> largest_excess;  ///< the scenario's largest r_j - r, found at the first call
 };
 
 /// The same, with reused storage; the agents are split over the calling thread's OpenMP
 /// threads, and the answer (the violation of the lowest i) is the same for any thread count.
 /// `nearest_distance` (optional, N entries) is each kinetic agent's distance to its nearest
-/// agent at x [m]: an agent i with nearest_distance_i - len_i - max_j len_j > d_c cannot come
-/// within d_c of anyone (triangle inequality) and is not searched. The answer is the same.
+/// agent at x [m]: an agent i with nearest_distance_i - len_i - max_j len_j above its largest
+/// safety distance cannot come too close to anyone (triangle inequality) and is not searched.
+/// The answer is the same. A scratch serves one scenario (it keeps its largest radius).
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
                          std::span<const double> nearest_distance = {});

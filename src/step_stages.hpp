@@ -21,8 +21,9 @@ struct FirstTally {                  ///< the lowest agent found (a non-finite v
   std::size_t first = std::numeric_limits<std::size_t>::max();
 };
 struct PairTally {                   ///< the metrics stage's distances
-  double min_distance = std::numeric_limits<double>::infinity();  ///< [m]
-  std::int64_t below_d_c = 0;        ///< pairs closer than d_c
+  double min_distance = std::numeric_limits<double>::infinity();   ///< [m]
+  double min_clearance = std::numeric_limits<double>::infinity();  ///< distance - safety distance [m]
+  std::int64_t below_safety = 0;     ///< pairs closer than their safety distance
   std::int64_t in_contact = 0;       ///< pairs closer than the sum of their radii
 };
 struct CommitTally {                 ///< the commit stage

@@ -234,6 +234,15 @@ std::string describe(const Overrides& o) {
 }
 
 namespace {
+// a CSV field: quoted (RFC 4180) where it holds a comma, a quote or a line break, as the
+// matched suite's groups do ("random-20, 5 m/s")
+std::string csv(const std::string& field) {
+  if (field.find_first_of(",\"\n\r") == std::string::npos) return field;
+  std::string q = "\"";
+  for (const char c : field) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 // the counters' columns of a CSV header, and of a row (counters.hpp's tables)
 std::string counter_header() {
   std::string h;
@@ -254,7 +263,7 @@ std::string rows_csv(const std::vector<GroupRow>& rows) {
   o << "controller,group,cases,success_rate,all_arrived,diverged,cases_left_workspace,uncertifiable"
     << counter_header() << ",median_makespan,max_makespan,min_distance,path_ratio,max_speed,wall_seconds\n";
   for (const GroupRow& r : rows)
-    o << r.controller << ',' << r.group << ',' << r.cases << ','
+    o << csv(r.controller) << ',' << csv(r.group) << ',' << r.cases << ','
       << num(static_cast<double>(r.successes) / static_cast<double>(r.cases), 6) << ',' << r.all_arrived << ','
       << r.diverged << ',' << r.left_workspace << ',' << r.uncertifiable << counter_values(r.counters, r.control)
       << ',' << num(r.median_makespan, 8) << ',' << num(r.max_makespan, 8) << ',' << num(r.min_distance, 8) << ','
@@ -290,7 +299,8 @@ std::string cases_csv(const std::vector<CaseResult>& results) {
     << counter_header() << ",dt_min,max_speed,steps,wall_seconds\n";
   for (const CaseResult& r : results) {
     const Summary& s = r.summary;
-    o << r.controller << ',' << r.spec.group << ',' << r.spec.scenario << ',' << describe(r.spec.overrides) << ','
+    o << csv(r.controller) << ',' << csv(r.spec.group) << ',' << csv(r.spec.scenario) << ','
+      << csv(describe(r.spec.overrides)) << ','
       << r.success() << ',' << s.all_arrived << ',' << s.arrived << ',' << s.agents << ',' << num(s.makespan, 8)
       << ',' << num(s.min_distance, 8) << ',' << s.diverged << ',' << s.stop_reason
       << counter_values(s.counters, s.control) << ',' << num(s.dt_min, 6) << ',' << num(s.max_speed, 6) << ','

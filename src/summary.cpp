@@ -19,7 +19,8 @@ json to_json(const Summary& s) {
     per_agent.push_back({{"agent", i},
                          {"arrival_time", number_or_null(a.arrival_time)},
                          {"path_length", a.path_length},
-                         {"final_error", a.final_error}});
+                         {"final_error", a.final_error},
+                         {"radius", a.radius}});
   }
   json out = {
       {"scenario", s.scenario},
@@ -36,6 +37,7 @@ json to_json(const Summary& s) {
       {"arrived", s.arrived},
       {"makespan", number_or_null(s.makespan)},
       {"min_distance", number_or_null(s.min_distance)},
+      {"min_clearance", number_or_null(s.min_clearance)},
       {"d_c", s.d_c},
       {"max_speed", s.max_speed},
       {"certified", s.certified},

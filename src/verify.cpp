@@ -106,6 +106,15 @@ void check(const Scenario& s, const Frames& f, std::size_t worst, VerifyReport& 
   const std::size_t n = s.N(), m = s.M(), frames = f.t.size();
   const Params& p = s.params;
   const bool brute = n * (n + m) <= 4'000'000;
+  // agents of unequal radii: the pair of least clearance may be another than the nearest, and
+  // lies within the nearest's distance + spread (the largest radius less the smallest)
+  double r_lo = s.radius_of(0), r_hi = r_lo;
+  for (std::size_t j = 1; j < n + m; ++j) {
+    r_lo = std::min(r_lo, s.radius_of(j));
+    r_hi = std::max(r_hi, s.radius_of(j));
+  }
+  const double spread = r_hi - r_lo;
+  r.min_clearance = std::numeric_limits<double>::infinity();
   std::vector<std::size_t> nearest(n), nearest_prev(n);
   std::vector<double> B(n), B_prev(n), gnorm_prev(n), rho_all;
   UniformGrid grid;
@@ -139,12 +148,25 @@ void check(const Scenario& s, const Frames& f, std::size_t worst, VerifyReport& 
         best = q.distance;
       }
       nearest[i] = best_j;
+      double clearance = best - s.safety_distance(i, best_j);
+      if (spread > 0.0) {
+        auto consider = [&](std::size_t j, double d) {
+          if (j != i) clearance = std::min(clearance, d - s.safety_distance(i, j));
+        };
+        if (brute) {
+          for (std::size_t j = 0; j < n + m; ++j) consider(j, (x_i - position(x, j)).norm());
+        } else {
+          grid.for_each_within(x_i.data(), best + spread, [&](std::size_t j, double d2) { consider(j, std::sqrt(d2)); });
+        }
+      }
+      r.min_clearance = std::min(r.min_clearance, clearance);
       if (best < r.min_distance) {
         r.min_distance = best;
         r.closest = {f.t[k], i, best_j, best, false};
       }
-      below |= best < p.d_c;
-      const BarrierTerms<D> b = barrier_terms<D>(x_i, row<D>(s.goal.data(), i), position(x, best_j), p.d_c, p.eps);
+      below |= clearance < 0.0;
+      const BarrierTerms<D> b = barrier_terms<D>(x_i, row<D>(s.goal.data(), i), position(x, best_j),
+                                                 s.safety_distance(i, best_j), p.eps);
       B[i] = b.B;
       if (r.has_barrier) {
         const double rec = f.B[k * n + i];
@@ -224,6 +246,7 @@ VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
   }
   r.agents = s.N();
   r.d_c = s.params.d_c;
+  for (std::size_t j = 0; j < s.N() + s.M(); ++j) r.own_radii = r.own_radii || s.radius_of(j) != s.params.r;
   r.k1 = s.params.k1;
   r.alpha = s.params.alpha;
   const Frames f = read_trajectory(dir / "trajectory.csv", s.N(), s.dimension, r.has_barrier);
@@ -236,7 +259,10 @@ std::string format_report(const VerifyReport& r) {
   std::ostringstream o;
   o << r.scenario << " / " << r.controller << ": " << r.agents << " agents, " << r.frames << " recorded frames\n";
   o << (r.frames_below_d_c == 0 ? "PASS" : "FAIL") << "  distance: min " << num(r.min_distance) << " m (d_c "
-    << num(r.d_c) << ") at " << who(r, r.closest) << "; " << r.frames_below_d_c << " frames below d_c\n";
+    << num(r.d_c) << ") at " << who(r, r.closest) << "; " << r.frames_below_d_c << " frames below d_c";
+  // agents of their own radii: the safety distance is the pair's
+  if (r.own_radii) o << " (each pair's own safety distance: min clearance " << num(r.min_clearance) << " m)";
+  o << "\n";
   if (!r.has_barrier) {
     o << "----  barrier: the controller records no B; B checks skipped\n";
     return o.str();

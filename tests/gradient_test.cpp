@@ -77,7 +77,12 @@ TEST(Gradient, StaticNeighbourAndGoal) {
   ControlStats stats;
   std::vector<double> v = w.compute("gradient", nlohmann::json::object(), stats);
   ASSERT_EQ(w.around.nb.nearest[0], 1u);
-  const Eq5 t = eq5_terms(s.params, w.x(0), w.goal(0), rock);
+  // the barrier against a static agent of its own radius: d_c is the pair's safety distance,
+  // r_0 + r_s + (d_c - 2 r)
+  Params pair = s.params;
+  pair.d_c = s.params.r + 0.5 + (s.params.d_c - 2.0 * s.params.r);
+  EXPECT_NEAR(s.safety_distance(0, 1), pair.d_c, 1e-15);
+  const Eq5 t = eq5_terms(pair, w.x(0), w.goal(0), rock);
   EXPECT_TRUE(close(agent(v, 0, 2), t.nominal, 1e-12, t.nominal.norm()));
   // on its goal: 0
   s.goal = {w.state.x[0], w.state.x[1]};

@@ -143,11 +143,11 @@ const BadDocument kBadDocuments[] = {
     {R"({"R": 12, "generator": {"type": "random", "count": 2, "kount": 3}})",
      "t.json: generator.kount: unknown field (did you mean \"count\"?)"},
     {R"({"R": 12, "generator": {"type": "random", "count": 2, "radius": 3}})",
-     "t.json: generator.radius: only a circle generator takes a radius"},
+     "t.json: generator.radius: expected [lo, hi], the range of the agents' radii [m]"},
     {R"({"R": 12, "generator": {"type": "circle", "count": 2, "radius": 12}})",
      "t.json: generator.radius: must be in (0, R)"},
     {R"({"R": 12, "generator": {"type": "random", "count": 500}})",
-     "t.json: generator.count: cannot place 500 starts and goals more than d_c apart in the workspace"},
+     "t.json: generator.count: cannot place 500 starts and goals farther apart than their safety distances in the workspace"},
     // two agents on a circle of radius 0.9: 1.8 m apart; generated agents are named by number
     {R"({"R": 12, "generator": {"type": "circle", "count": 2, "radius": 0.9}})",
      "t.json: generator: agent 0 start: 1.8 m from generator: agent 1 start, not more than d_c = 2"},

@@ -68,11 +68,11 @@ inline constexpr std::array<CounterInfo<ControlStats>, 7> kControlCounters = {{
 
 inline constexpr std::array<CounterInfo<RunCounters>, 5> kRunCounters = {{
     {"safety_violations", &RunCounters::safety_violations, "pair-states",
-     "sum over evaluated states of the pairs whose centres are closer than d_c: each kinetic pair once per "
-     "state, each kinetic-static pair too, arrived agents included (a pair too close for 100 states counts 100)"},
+     "sum over evaluated states of the pairs whose centres are closer than their safety distance (d_c for "
+     "two agents of radius r, else r_i + r_j + d_c - 2 r): each kinetic pair once per state, each "
+     "kinetic-static pair too, arrived agents included (a pair too close for 100 states counts 100)"},
     {"collisions", &RunCounters::collisions, "pair-states",
-     "the subset of those whose centres are closer than r + r_j (r_j = r for a kinetic agent, the static "
-     "agent's radius otherwise)"},
+     "the subset of those whose centres are closer than r_i + r_j, the sum of their radii"},
     {"barrier_increases", &RunCounters::barrier_increases, "steps",
      "steps k >= 1 where B_i(x_k) > B_i(x_{k-1}) + 1e-12 abs(B_i(x_{k-1})) for some agent that had not arrived "
      "before the step (each B_i against that state's nearest agent, so a change of neighbour can raise it). "

@@ -14,11 +14,17 @@ namespace ftnav {
 /// through the centre (the hardest standard case, docs/theory.md, section 'Standard ways to judge a planner').
 void generate_circle(Scenario& s, std::size_t count, double radius);
 
-/// `count` starts, then `count` goals, uniform in the ball of radius R - d_c - r (so they clear
-/// the fence), each more than d_c from the others of its set and from every static agent;
-/// drawn by rejection from a generator seeded with s.seed. Returns false if the workspace is
-/// too crowded (no place found after many tries).
-bool generate_random(Scenario& s, std::size_t count);
+/// `count` starts, then `count` goals, uniform in the ball of radius R - d_c - r_i (so they
+/// clear the fence), each farther than its pair's safety distance from the others of its set
+/// and from every static agent; drawn by rejection from a generator seeded with s.seed. With
+/// radius_lo < radius_hi (or either other than r), each agent's radius is drawn first, uniform
+/// in [radius_lo, radius_hi], into s.radius. Returns false if the workspace is too crowded (no
+/// place found after many tries).
+bool generate_random(Scenario& s, std::size_t count, double radius_lo, double radius_hi);
+/// The same with every agent of radius r.
+inline bool generate_random(Scenario& s, std::size_t count) {
+  return generate_random(s, count, s.params.r, s.params.r);
+}
 
 /// The 64-bit generator behind every random choice in ftnav (std::mt19937_64 is specified
 /// bit for bit by the standard; the double is formed by hand for the same reason).

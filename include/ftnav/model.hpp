@@ -30,12 +30,18 @@ class Model {
   bool certified() const { return certified_; }
   /// The number of steps a run may take: ceil(t_end / dt).
   std::int64_t max_steps() const { return max_steps_; }
+  /// Scenario::largest_excess(), found once [m].
+  double largest_excess() const { return largest_excess_; }
+  /// The largest radius minus the smallest, over every agent, kinetic and static [m]; 0 when
+  /// they are all alike (then each agent's nearest is also its pair of least clearance).
+  double radius_spread() const { return radius_spread_; }
 
  private:
   Scenario scenario_;
   std::shared_ptr<const Controller> controller_;  ///< shared by copies: it is immutable
   bool certified_ = false;
   std::int64_t max_steps_ = 0;
+  double largest_excess_ = 0.0, radius_spread_ = 0.0;
 };
 
 /// The number of steps a run with these parameters may take: ceil(t_end / dt).

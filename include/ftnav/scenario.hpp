@@ -44,6 +44,9 @@ struct Scenario {
   // kinetic agents, i in [0, N)
   std::vector<double> start;  ///< (N x dimension) start positions x_i(0) [m]
   std::vector<double> goal;   ///< (N x dimension) goals tau_i [m]
+  std::vector<double> radius;     ///< (N) radii r_i [m], > 0; empty: every agent has params.r
+  std::vector<double> max_speed;  ///< (N) speed limits [m/s], 0 for none given (the
+                                  ///< controller's own then); empty: none given for any
 
   // static agents, velocity 0, indexed N + s for s in [0, M) wherever agents are numbered
   std::vector<double> static_position;  ///< (M x dimension) centres [m], fence included
@@ -52,6 +55,24 @@ struct Scenario {
 
   std::size_t N() const { return start.size() / static_cast<std::size_t>(dimension); }
   std::size_t M() const { return static_radius.size(); }
+
+  /// The radius of agent j (kinetic j < N, static j - N) [m].
+  double radius_of(std::size_t j) const {
+    const std::size_t n = N();
+    return j < n ? (radius.empty() ? params.r : radius[j]) : static_radius[j - n];
+  }
+  /// The safety distance of the pair (i, j) [m]: r_i + r_j + m with the margin m = d_c - 2 r,
+  /// evaluated as d_c + (r_i - r) + (r_j - r), which is d_c exactly for two agents of radius r.
+  double safety_distance(std::size_t i, std::size_t j) const {
+    return params.d_c + (radius_of(i) - params.r) + (radius_of(j) - params.r);
+  }
+  /// The largest r_j - r over every agent, kinetic and static (0 if every radius is r) [m]:
+  /// d_c + excess_i + largest_excess() bounds agent i's safety distance to any other. O(N + M).
+  double largest_excess() const;
+  /// Agent i's own speed limit [m/s], or `fallback` (the controller's) where it gives none.
+  double speed_limit(std::size_t i, double fallback) const {
+    return max_speed.empty() || max_speed[i] <= 0.0 ? fallback : max_speed[i];
+  }
 };
 
 }  // namespace ftnav

@@ -81,6 +81,8 @@ struct State {
   std::vector<std::uint8_t> left;    ///< (N) 1 once agent i was farther than R from the centre
   std::size_t arrived_count = 0;
   double min_distance = std::numeric_limits<double>::infinity();  ///< over every state so far [m]
+  double min_clearance = std::numeric_limits<double>::infinity();  ///< min over pairs and states
+                                     ///< of distance - the pair's safety distance [m]
   double max_speed = 0.0;            ///< largest ||v_i|| commanded to a moving agent [m/s]
   double dt_min = std::numeric_limits<double>::infinity();  ///< shortest accepted step [s]
   bool full_steps_only = true;       ///< no step was shortened so far (then t = steps dt exactly)

@@ -15,6 +15,7 @@ struct AgentOutcome {
   double arrival_time;  ///< [s], NaN if it never arrived
   double path_length;   ///< [m]
   double final_error;   ///< ||x_i - tau_i|| at the end [m]
+  double radius = 0.0;  ///< r_i [m]
 };
 
 struct Summary {
@@ -28,6 +29,8 @@ struct Summary {
   double makespan = std::numeric_limits<double>::quiet_NaN();  ///< NaN unless all arrived
   double d_c = 0.0;
   double min_distance = std::numeric_limits<double>::infinity();  ///< over every state of the run [m]
+  double min_clearance = std::numeric_limits<double>::infinity();  ///< min over pairs and states of
+                                  ///< distance - the pair's safety distance [m]; < 0: a violation
   double max_speed = 0.0;         ///< largest ||v_i|| commanded to a moving agent [m/s]
   RunCounters counters;           ///< safety violations, collisions, ..., rejected steps
   ControlStats control;           ///< the controller's counters

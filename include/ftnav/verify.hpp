@@ -4,15 +4,17 @@
 // by frame:
 //   1. the nearest agent of every kinetic agent, by all-pairs search (a grid only beyond
 //      4e6 pairs per frame), and B_i = ||x_i - tau_i||^2 / (d - d_c + 1/eps) recomputed and
-//      compared with the recorded B column;
-//   2. the minimum distance over kinetic-kinetic and kinetic-static pairs, against d_c;
+//      compared with the recorded B column (d_c: the pair's safety distance, d_c for agents of
+//      radius r: Scenario::safety_distance);
+//   2. the minimum distance over kinetic-kinetic and kinetic-static pairs, against d_c, and
+//      with agents of their own radii the least clearance (distance - safety distance);
 //   3. between consecutive frames k, k+1, for every agent not yet at its goal:
 //        increase  B_i(k+1) > B_i(k)  (relative to B_i(k), beyond 1e-12), and whether the
 //                  nearest agent changed in between (B is not differentiable at a switch);
 //        rate      rho = -(B_i(k+1) - B_i(k)) / (t_{k+1} - t_k) / (k1 ||g_i(k)||^(alpha+1)),
 //                  the measured decrease over the paper's finite-time rate (Lemma 2: rho = 1
 //                  in continuous time with simultaneous neighbour velocities).
-// Verification fails (exit 3) if a recorded distance is below d_c or a recorded B disagrees
+// Verification fails (exit 3) if a pair was closer than its safety distance or a recorded B disagrees
 // with the recomputed one; B increases and the rate are measurements, reported with the
 // worst cases (time, agent), to be read against what the controller promises.
 #pragma once
@@ -43,6 +45,8 @@ struct VerifyReport {
   VerifyFinding worst_b_mismatch;
 
   double min_distance = 0.0;      ///< [m] over all frames and pairs
+  double min_clearance = 0.0;     ///< [m] min over frames and pairs of distance - the pair's safety distance
+  bool own_radii = false;         ///< some agent has a radius other than r (safety distances per pair)
   VerifyFinding closest;          ///< value = the distance
   std::size_t frames_below_d_c = 0;
 

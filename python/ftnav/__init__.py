@@ -85,12 +85,15 @@ def _points(name, a, dim=None):
     return arr
 
 
-def scenario_from_arrays(starts, goals, static_positions=None, static_radii=None, **params):
+def scenario_from_arrays(starts, goals, static_positions=None, static_radii=None, radii=None,
+                         max_speeds=None, **params):
     """A scenario from numpy arrays of starts and goals, (N x 2) or (N x 3) [m].
 
+    radii (N) and max_speeds (N) give each agent its own radius [m] and speed limit [m/s];
     static_positions (M x dim) and static_radii (M, default r) add static agents; params are
     fields of a scenario document: name, note, R, seed, r, d_c, eps, alpha, k1,
-    goal_tolerance, dt, t_end, controller, options, fence ({"count": M} or False for none).
+    goal_tolerance, dt, t_end, max_speed, controller, options, fence ({"count": M} or False
+    for none).
     The document is checked as a scenario file is, so bad values raise ftnav.InputError.
     """
     m = _module()
@@ -102,6 +105,15 @@ def scenario_from_arrays(starts, goals, static_positions=None, static_radii=None
     for k, v in params.items():
         doc[k] = v.tolist() if hasattr(v, "tolist") else v
     doc["agents"] = [{"start": s, "goal": g} for s, g in zip(x0.tolist(), tau.tolist())]
+    for key, values in (("radius", radii), ("max_speed", max_speeds)):
+        if values is None:
+            continue
+        values = list(map(float, values))
+        if len(values) != len(doc["agents"]):
+            raise m.InputError("arrays: %s: %d values for %d agents"
+                               % ("radii" if key == "radius" else "max_speeds", len(values), len(doc["agents"])))
+        for a, v in zip(doc["agents"], values):
+            a[key] = v
     if static_positions is not None:
         p = _points("static_positions", static_positions, x0.shape[1])
         radii = [None] * len(p) if static_radii is None else list(map(float, static_radii))

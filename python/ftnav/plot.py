@@ -6,7 +6,7 @@ writes into RUN_DIR:
 
     distances.*   inter-agent distances d_ij(t) and min_j d_ij(t), with the line d = d_c
                   (paper Fig. 1, 2); a second panel zooms in near d_c
-    snapshots.*   the state at the chosen times: agents as disks of radius r, goals, trails
+    snapshots.*   the state at the chosen times: agents as disks of their radii, goals, trails
                   so far, the fence (paper Fig. 3, 4); 3D runs: x-y and x-z projections
     view3d.*      3D runs only: a 3D view of the final state with the trails
     barrier.*     B_i(t) (paper eq. 4) on a log scale (controllers with a barrier only)
@@ -119,7 +119,7 @@ def _snapshot_axes(ax, run, k, plane, trails):
                                          alpha=0.6))
     ax.scatter(run.goal[:, i], run.goal[:, j], marker="x", s=12 if run.N < 100 else 3,
                c=_colors(run.N), lw=0.8, zorder=3)
-    _disks(ax, run.x[k][:, [i, j]], run.r, facecolors=_colors(run.N), edgecolors="k",
+    _disks(ax, run.x[k][:, [i, j]], run.radius, facecolors=_colors(run.N), edgecolors="k",
            linewidths=0.6, zorder=4)
     lim = _extent(run)
     ax.set_xlim(-lim, lim)
@@ -135,7 +135,7 @@ def _extent(run):
     """Half-width of the snapshot panels [m]: the workspace, or wider so that agents that left
     it stay in view (up to 10 R, where a run is stopped as diverged)."""
     far = np.nanmax(np.abs(run.x), initial=0.0) if run.x.size else 0.0
-    return 1.05 * min(max(run.R, far + run.r), 10 * run.R)
+    return 1.05 * min(max(run.R, far + float(np.max(run.radius, initial=run.r))), 10 * run.R)
 
 
 def _colors(n):
@@ -162,8 +162,9 @@ def plot_snapshots(run, times, formats):
     for c, k in enumerate(frames):
         for r, plane in enumerate(planes):
             _snapshot_axes(axes[r][c], run, k, plane, trails)
-    fig.suptitle(_title(run, "agents (disks of radius r = %g m), goals (x), trails, fence"
-                          % run.r))
+    sizes = ("radius r = %g m" % run.r if np.all(run.radius == run.r)
+             else "their own radii, %g to %g m" % (run.radius.min(), run.radius.max()))
+    fig.suptitle(_title(run, "agents (disks of %s), goals (x), trails, fence" % sizes))
     fig.tight_layout()
     return _save(fig, run, "snapshots", formats)
 

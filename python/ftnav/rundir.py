@@ -68,7 +68,8 @@ class Run:
     scenario    the scenario.json document (dict)
     summary     the summary.json document (dict), or None if missing
     N, M, dim   kinetic agents, static agents, dimension
-    r, d_c, R   agent radius, safety distance, workspace radius [m]
+    r, d_c, R   default agent radius, safety distance, workspace radius [m]
+    radius      (N) each kinetic agent's radius [m] (r where it gives none)
     goal        (N x dim) goals [m]
     static_position (M x dim) [m], static_radius (M) [m], static_label (M)
     frames      the recorded frames read (indices into the recorded frames): at most
@@ -111,6 +112,7 @@ class Run:
         self.N = len(agents)
         self.start = np.array([a["start"] for a in agents], dtype=float).reshape(self.N, self.dim)
         self.goal = np.array([a["goal"] for a in agents], dtype=float).reshape(self.N, self.dim)
+        self.radius = np.array([a.get("radius", self.r) for a in agents], dtype=float)
         statics = s.get("static_agents", [])
         self.M = len(statics)
         self.static_position = np.array([a["position"] for a in statics],

@@ -15,6 +15,8 @@
   const i32 = (k) => new Int32Array(bytes(D[k]));
   const T = new Float64Array(bytes(D.t)), X = f32("x"), GOAL = f32("goal");
   const STAT = f32("static"), STAT_R = f32("static_r"), ARRIVAL = new Float64Array(bytes(D.arrival));
+  // each agent's own radius [m] (older pages without it: all r)
+  const AGENT_R = D.agent_r ? f32("agent_r") : new Float32Array(D.N).fill(D.r);
   const PAIR_I = i32("pair_i"), PAIR_J = i32("pair_j"), PAIR_D = f32("pair_d");
   const ARRIVED = i32("arrived"), TRAIL = i32("trail_agents");
   const N = D.N, M = D.M, F = D.F, DIM = D.dim;
@@ -111,12 +113,13 @@
     ctx.stroke();
   }
   function drawAgents(t, moving) {
-    const rr = D.r * scale, small = rr < 1.5;
     ctx.fillStyle = moving ? "#1f77b4" : "#2ca02c";
     ctx.beginPath();
+    let small = true;
     for (let i = 0; i < N; ++i) {
       if ((ARRIVAL[i] <= t) === moving) continue;
-      const x = sx(P[2 * i]), y = sy(P[2 * i + 1]);
+      const x = sx(P[2 * i]), y = sy(P[2 * i + 1]), rr = AGENT_R[i] * scale;
+      small = rr < 1.5;
       if (small) ctx.rect(x - 1.5, y - 1.5, 3, 3);
       else { ctx.moveTo(x + rr, y); ctx.arc(x, y, rr, 0, 2 * Math.PI); }
     }
@@ -126,7 +129,7 @@
   function drawPair(k) {
     const i = PAIR_I[k], j = PAIR_J[k];
     if (i < 0) return;
-    const [u, v] = plane, rr = Math.max(D.r * scale, 3) + 2;
+    const [u, v] = plane, rr = Math.max(AGENT_R[i] * scale, 3) + 2;
     const ax = sx(P[2 * i]), ay = sy(P[2 * i + 1]);
     const bx = j < N ? sx(P[2 * j]) : sx(STAT[(j - N) * DIM + u]);
     const by = j < N ? sy(P[2 * j + 1]) : sy(STAT[(j - N) * DIM + v]);

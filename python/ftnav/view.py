@@ -80,6 +80,7 @@ def build_data(run):
         "goal": _b64(run.goal, "f4"),                 # (N x dim) [m]
         "static": _b64(run.static_position, "f4"),    # (M x dim) [m]
         "static_r": _b64(run.static_radius, "f4"),    # (M) [m]
+        "agent_r": _b64(run.radius, "f4"),            # (N) [m]
         "arrival": _b64(np.nan_to_num(arrival, nan=np.inf), "f8"),  # (N) [s], inf: never
         "pair_i": _b64(pi, "i4"), "pair_j": _b64(pj, "i4"),  # (F) closest pair
         "pair_d": _b64(pd, "f4"),                     # (F) its distance [m]
@@ -159,7 +160,7 @@ def write_movie(run_dir, out, kind, max_frames=300, fps=25):
                                             offsets=run.static_position[:, :2],
                                             offset_transform=ax.transData, facecolors="0.6"))
     ax.scatter(run.goal[:, 0], run.goal[:, 1], marker="x", s=6, c="0.5", lw=0.6)
-    d = np.full(run.N, 2 * run.r)
+    d = 2 * run.radius
     agents = EllipseCollection(d, d, np.zeros(run.N), units="xy", offsets=run.x[0][:, :2],
                                offset_transform=ax.transData, facecolors="C0",
                                edgecolors="k", linewidths=0.4)

@@ -260,6 +260,24 @@ PYBIND11_MODULE(_ftnav, m) {
             return view(s.static_radius.data(), s.static_radius.size(), 0, self);
           },
           "(M) radii of the static agents [m], read-only view")
+      .def_property_readonly(
+          "radius",
+          [](py::object self) {
+            auto& s = self.cast<const Scenario&>();
+            if (s.radius.empty()) return py::array(py::cast(std::vector<double>(s.N(), s.params.r)));
+            return view(s.radius.data(), s.radius.size(), 0, self);
+          },
+          "(N) each kinetic agent's radius r_i [m] (r where it gives none)")
+      .def_property_readonly(
+          "max_speed",
+          [](py::object self) {
+            auto& s = self.cast<const Scenario&>();
+            if (s.max_speed.empty()) return py::array(py::cast(std::vector<double>(s.N(), 0.0)));
+            return view(s.max_speed.data(), s.max_speed.size(), 0, self);
+          },
+          "(N) each kinetic agent's speed limit [m/s], 0 where it gives none (the controller's own)")
+      .def("safety_distance", &Scenario::safety_distance, py::arg("i"), py::arg("j"),
+           "the safety distance of agents i and j (kinetic i < N, static N + s) [m]: r_i + r_j + d_c - 2 r")
       .def_property_readonly("static_label", [](const Scenario& s) { return s.static_label; })
       .def("to_json", [](const Scenario& s) { return to_python(ftnav::to_json(s)); },
            "the fully resolved scenario document, as written to scenario.json")

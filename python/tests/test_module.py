@@ -186,3 +186,31 @@ def test_run_releases_the_gil():
     seen.discard(0)
     seen.discard(sim.steps)
     assert len(seen) >= 2  # intermediate counts, seen while run() was going on
+
+
+def test_agents_of_their_own_size_and_speed():
+    """radii and max_speeds reach the scenario; lbf keeps each pair's own safety distance
+    r_i + r_j + d_c - 2 r and each agent's own limit, checked here at every step."""
+    starts = np.array([[-12.0, 0.0], [12.0, 0.5], [0.0, -12.0]])
+    goals = -starts
+    sc = ftnav.scenario_from_arrays(starts, goals, radii=[0.5, 1.5, 1.0], max_speeds=[2.0, 4.0, 3.0],
+                                    R=40.0, r=0.5, d_c=1.2, k1=2.0, t_end=30.0)
+    assert sc.radius.tolist() == [0.5, 1.5, 1.0]
+    assert sc.max_speed.tolist() == [2.0, 4.0, 3.0]
+    assert sc.safety_distance(0, 1) == pytest.approx(0.5 + 1.5 + 0.2)
+    sim = ftnav.Simulation(sc, "lbf")
+    least = np.inf
+    while True:
+        x, v = np.array(sim.x), np.array(sim.v)
+        for i in range(3):
+            assert np.linalg.norm(v[i]) <= sc.max_speed[i] * (1 + 1e-9)
+            for j in range(i + 1, 3):
+                least = min(least, np.linalg.norm(x[i] - x[j]) - sc.safety_distance(i, j))
+        if not sim.step():
+            break
+    assert least >= -1e-9
+    s = sim.summary()
+    assert s["all_arrived"] and s["safety_violations"] == 0
+    assert [a["radius"] for a in s["per_agent"]] == [0.5, 1.5, 1.0]
+    with pytest.raises(ValueError, match="radii: 2 values for 3 agents"):
+        ftnav.scenario_from_arrays(starts, goals, radii=[1.0, 1.0])

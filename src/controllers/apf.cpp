@@ -43,6 +43,7 @@ namespace {
 struct ApfOptions {
   double k_att = 1.0;              ///< attractive gain [1/s], > 0
   double attractive_radius = 5.0;  ///< d*: quadratic inside, conic outside [m], > 0
+  bool attractive_given = false;   ///< d* given; else each agent's max_speed / k_att
   double k_rep = 1.0;              ///< repulsive gain [m^4/s], >= 0
   double rho0 = 2.0;               ///< influence clearance [m], > rho_floor
   double rho_floor = 1e-3;         ///< smallest clearance used in F_rep [m], > 0
@@ -58,7 +59,7 @@ struct ApfWorkspace final : ControllerWorkspaceOf<ApfWorkspace> {
 
 class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
  public:
-  explicit Apf(const ApfOptions& o) : o_(o) {}
+  Apf(const Scenario& s, const ApfOptions& o) : o_(o), excess_(s.largest_excess()) {}
   std::string_view name() const override { return "apf"; }
   bool uses_barrier() const override { return false; }
   // ControllerImpl calls it with the scenario's dimension
@@ -82,15 +83,19 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
       const Vec<D> e = x_i - row<D>(s.goal.data(), i);
       const double dist = e.norm();
 
-      // attraction: quadratic within d*, conic beyond, never past the goal in one step
-      Vec<D> u = dist <= o_.attractive_radius ? Vec<D>(-o_.k_att * e)
-                                              : Vec<D>(-o_.k_att * o_.attractive_radius / dist * e);
+      // attraction: quadratic within d*, conic beyond, never past the goal in one step; d* is
+      // the option, or (by default) the agent's limit / k_att
+      const double max_speed = s.speed_limit(i, o_.max_speed);
+      const double d_star = o_.attractive_given ? o_.attractive_radius : max_speed / o_.k_att;
+      Vec<D> u = dist <= d_star ? Vec<D>(-o_.k_att * e) : Vec<D>(-o_.k_att * d_star / dist * e);
       const double pull = u.norm(), pull_cap = dist / p.dt;
       if (pull > pull_cap) u *= pull_cap / pull;
 
       // repulsion from every agent with clearance below rho0, summed in index order
       neighbours_.clear();
-      in.grid.for_each_within(x_i.data(), p.d_c + o_.rho0, [&](std::size_t j, double) {
+      // (the pair's clearance: its distance less its safety distance, d_c for radius r)
+      const double excess_i = s.radius_of(i) - p.r;
+      in.grid.for_each_within(x_i.data(), p.d_c + excess_i + excess_ + o_.rho0, [&](std::size_t j, double) {
         if (j != i) neighbours_.push_back(j);
       });
       std::sort(neighbours_.begin(), neighbours_.end());
@@ -101,13 +106,13 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
           ++stats.singular_events;
           continue;
         }
-        const double rho = std::max(d - p.d_c, o_.rho_floor);
+        const double rho = std::max(d - s.safety_distance(i, j), o_.rho_floor);
         if (rho >= o_.rho0) continue;
         u += o_.k_rep * (1.0 / rho - 1.0 / o_.rho0) / (rho * rho) / d * dx;
       }
 
       const double speed = u.norm();
-      if (speed > o_.max_speed) u *= o_.max_speed / speed;
+      if (speed > max_speed) u *= max_speed / speed;
       out = u;
     });
     w.thread_stats.sum_into(stats);
@@ -116,6 +121,7 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
  private:
 
   ApfOptions o_;
+  double excess_ = 0.0;  ///< the scenario's largest r_j - r [m]
 };
 
 }  // namespace
@@ -143,11 +149,12 @@ ControllerInfo controller_apf() {
             ApfOptions o;
             o.k_att = options.number("k_att", o.k_att);
             o.max_speed = options.number("max_speed", o.max_speed);
+            o.attractive_given = options.has("attractive_radius");
             o.attractive_radius = options.number("attractive_radius", o.max_speed / o.k_att);
             o.k_rep = options.number("k_rep", o.k_rep);
             o.rho_floor = options.number("rho_floor", o.rho_floor);
             o.rho0 = options.number("rho0", s.params.d_c);  // > rho_floor: both specs say so
-            return std::make_unique<Apf>(o);
+            return std::make_unique<Apf>(s, o);
           }};
 }
 

@@ -132,11 +132,12 @@ constexpr double kProgressFraction = 0.25;  ///< less progress than this share o
 template <int D>
 struct SpeedPolytope {
   std::vector<Vec<D>> normals;  ///< unit facet normals
-  double offset = 0.0;          ///< c [m/s]
+  double far = 1.0;             ///< farthest vertex of {n_k^T u <= 1}: c = radius / far [m/s]
+  double offset(double radius) const { return radius / far; }
 };
 
 template <int D>
-SpeedPolytope<D> speed_polytope(double radius) {
+SpeedPolytope<D> speed_polytope() {
   SpeedPolytope<D> P;
   if constexpr (D == 2) {
     for (int k = 0; k < 16; ++k) {
@@ -170,7 +171,7 @@ SpeedPolytope<D> speed_polytope(double radius) {
     }
   };
   visit(visit, 0, 0);
-  P.offset = radius / far;
+  P.far = far;
   return P;
 }
 
@@ -200,8 +201,10 @@ struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
 
 class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
  public:
-  explicit CbfQp(const CbfOptions& o)
-      : o_(o), polygon2_(speed_polytope<2>(o.max_speed)), polygon3_(speed_polytope<3>(o.max_speed)) {}
+  CbfQp(const Scenario& s, const CbfOptions& o)
+      : o_(o), excess_(s.largest_excess()), polygon2_(speed_polytope<2>()), polygon3_(speed_polytope<3>()) {
+    for (std::size_t j = 0; j < s.N() + s.M() && uniform_; ++j) uniform_ = s.radius_of(j) == s.params.r;
+  }
   std::string_view name() const override { return "cbf-qp"; }
   bool uses_barrier() const override { return false; }
   // beta(h) [m^2/s] of the certificate, with the discrete-time cap for h >= 0
@@ -242,7 +245,8 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
 
       // nominal: k_nom (tau_i - x_i), at most max_speed and the remaining distance per step
       Vec<D> u_nom = o_.k_nom * e;
-      const double cap = std::min(o_.max_speed, e.norm() / p.dt), un = u_nom.norm();
+      const double max_speed = s.speed_limit(i, o_.max_speed);
+      const double cap = std::min(max_speed, e.norm() / p.dt), un = u_nom.norm();
       if (un > cap) u_nom *= cap / un;
       // deadlock detour: the nominal turned by this detour's angle to the left, same magnitude
       if (memory[i].detour_until > in.state.t && un > 0.0) {
@@ -253,7 +257,12 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
 
       // one row per neighbour within sensing_radius, in index order (deterministic)
       neighbours_.clear();
-      in.grid.for_each_within(x_i.data(), o_.sensing_radius, [&](std::size_t j, double) {
+      const double excess_i = s.radius_of(i) - p.r;  // the radius grows with the agents' radii
+      in.grid.for_each_within(x_i.data(), o_.sensing_radius + excess_i + excess_, [&](std::size_t j, double d2) {
+        if (!uniform_) {
+          const double radius = o_.sensing_radius + excess_i + (s.radius_of(j) - p.r);
+          if (d2 > radius * radius) return;
+        }
         if (j != i) neighbours_.push_back(j);
       });
       std::sort(neighbours_.begin(), neighbours_.end());
@@ -267,7 +276,8 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
       for (Eigen::Index k = 0; k < m; ++k) {
         const std::size_t j = neighbours_[static_cast<std::size_t>(k)];
         const Vec<D> dx = x_i - row<D>(agent_position(s, in.state, j), 0);
-        const double h = dx.squaredNorm() - p.d_c * p.d_c;
+        const double sd = s.safety_distance(i, j);  // the pair's safety distance, d_c for radius r
+        const double h = dx.squaredNorm() - sd * sd;
         const double rho = (j < n && !in.state.arrived[j]) ? 0.5 : 1.0;
         A_.row(k) = -2.0 * dx.transpose();
         b_[k] = rho * beta(h, p.dt);
@@ -281,14 +291,14 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         out.setZero();
         return;
       }
-      if (r.u().norm() <= o_.max_speed * (1.0 + 1e-12)) {
+      if (r.u().norm() <= max_speed * (1.0 + 1e-12)) {
         out = r.u();
         return;
       }
       // 2. too fast (some h_ij < 0): add the inscribed speed polytope
       for (Eigen::Index k = 0; k < mp; ++k) {
         A_.row(m + k) = poly.normals[static_cast<std::size_t>(k)].transpose();
-        b_[m + k] = poly.offset;
+        b_[m + k] = poly.offset(max_speed);
       }
       SmallQp& limited = sc.qp_limited;
       limited.solve(u_nom, A_, b_);
@@ -330,7 +340,8 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         m.check_error = err;
         continue;
       }
-      const double nominal = std::min(o_.max_speed * W, m.check_error * (1.0 - std::exp(-o_.k_nom * W)));
+      const double nominal =
+          std::min(s.speed_limit(i, o_.max_speed) * W, m.check_error * (1.0 - std::exp(-o_.k_nom * W)));
       const bool progressed = m.check_error - err >= kProgressFraction * nominal;
       const bool detouring = m.detour_until > t;
       if (progressed && m.detoured && !detouring) {
@@ -352,6 +363,8 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
   }
 
   CbfOptions o_;
+  double excess_ = 0.0;   ///< the scenario's largest r_j - r [m]
+  bool uniform_ = true;   ///< every agent has radius r
   SpeedPolytope<2> polygon2_;
   SpeedPolytope<3> polygon3_;
 };
@@ -384,7 +397,7 @@ ControllerInfo controller_cbf_qp() {
             o.detour_angle = options.number("detour_angle", o.detour_angle);
             o.detour_spread = options.number("detour_spread", o.detour_spread);
             o.seed = s.seed;
-            return std::make_unique<CbfQp>(o);
+            return std::make_unique<CbfQp>(s, o);
           }};
 }
 

@@ -29,9 +29,10 @@ class Gradient final : public Controller {
     const Params& p = s.params;
     // every agent from the state at t alone: independent, split over the threads
     parallel_for(s.N(), [&](std::size_t i) {
-      const Vec<D> x_j = row<D>(agent_position(s, in.state, in.neighborhood.nearest[i]), 0);
-      const BarrierTerms<D> b =
-          barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p.d_c, p.eps);
+      const std::size_t j = in.neighborhood.nearest[i];
+      const Vec<D> x_j = row<D>(agent_position(s, in.state, j), 0);
+      const BarrierTerms<D> b = barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j,
+                                                 s.safety_distance(i, j), p.eps);
       const double gn = b.g.norm();
       row<D>(v.data(), i) = gn > 0.0 ? Vec<D>(-p.k1 * std::pow(gn, p.alpha - 1.0) * b.g) : Vec<D>::Zero();
     });

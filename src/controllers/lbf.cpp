@@ -75,7 +75,9 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
 
 class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
  public:
-  explicit Lbf(LbfOptions o) : o_(o) {}
+  Lbf(const Scenario& s, LbfOptions o) : o_(o), excess_(s.largest_excess()) {
+    for (std::size_t j = 0; j < s.N() + s.M() && uniform_; ++j) uniform_ = s.radius_of(j) == s.params.r;
+  }
   std::string_view name() const override { return "lbf"; }
   bool uses_barrier() const override { return true; }
   bool certified_by_default() const override { return true; }
@@ -127,10 +129,11 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   };
 
   template <int D>
-  Rows<D> rows_of(const ControlInput& in, const Memory& m, std::size_t i, const Vec<D>& x_j) const {
+  Rows<D> rows_of(const ControlInput& in, const Memory& m, std::size_t i, std::size_t j, const Vec<D>& x_j) const {
     const Scenario& s = in.scenario;
     const Params& p = s.params;
-    Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p.d_c, p.eps),
+    Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, s.safety_distance(i, j),
+                               p.eps),
               Vec<D>::Zero(), 0.0};
     const double gn = r.b.g.norm();
     const bool goal = o_.goal_nominal && r.b.e2 > 0.0;
@@ -151,22 +154,31 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // one, `skip`, excluded: it has an exact row of its own), at most kCrowd of them, closest
   // first. Half responsibility against a moving kinetic agent (both see each other: the
   // radius is symmetric, so the two halves add up to d/dt d_ik >= -kappa (d_ik - d_c)), full
-  // against a static or arrived one:  -u_ik . v_i <= share kappa (d_ik - d_c).
+  // against a static or arrived one:  -u_ik . v_i <= share kappa (d_ik - d_c). With radii of
+  // their own, d_c is the pair's safety distance, the radius grows by (r_i - r) + (r_k - r)
+  // and "closest" means least clearance.
   template <int D>
   int crowd_rows(const ControlInput& in, std::size_t i, std::size_t skip, std::size_t skip2,
                  Vec<D>* a, double* rhs) const {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
+    const double excess_i = s.radius_of(i) - s.params.r;
+    const double reach = o_.clearance_radius + excess_i + excess_;  // the widest pair's radius
     // every other agent is at least as far as the nearest: none within the radius (the margin
     // covers the rounding of the two distances)
-    if (in.neighborhood.distance[i] > o_.clearance_radius * (1.0 + 1e-9)) return 0;
+    if (in.neighborhood.distance[i] > reach * (1.0 + 1e-9)) return 0;
     const Vec<D> x_i = row<D>(in.state.x.data(), i);
-    struct Near { double d2; std::size_t k; };
+    struct Near { double d2; std::size_t k; };  // d2: the order, d^2 or (radii of their own) d - r_k
     Near best[kCrowd];
     int c = 0;
-    in.grid.for_each_within(x_i.data(), o_.clearance_radius, [&](std::size_t k, double d2) {
+    in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
       if (k == i || k == skip || k == skip2) return;
       Near cand{d2, k};
+      if (!uniform_) {
+        const double excess_k = s.radius_of(k) - s.params.r, radius = o_.clearance_radius + excess_i + excess_k;
+        if (d2 > radius * radius) return;
+        cand.d2 = std::sqrt(d2) - excess_k;
+      }
       auto before = [](const Near& x, const Near& y) { return x.d2 < y.d2 || (x.d2 == y.d2 && x.k < y.k); };
       if (c == kCrowd && !before(cand, best[c - 1])) return;
       int pos = c < kCrowd ? c++ : c - 1;
@@ -182,7 +194,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const double d = diff.norm();
       const bool moving = k < n && !in.state.arrived[k];
       a[q] = d > 0.0 ? Vec<D>(-diff / d) : Vec<D>(Vec<D>::Zero());
-      rhs[q] = (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s.params));
+      rhs[q] = (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s, i, k));
     }
     return c;
   }
@@ -195,9 +207,9 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   void solve_single(const ControlInput& in, const std::vector<Memory>& memory, std::size_t i, std::size_t j,
                     const Vec<D>& v_j, std::span<double> v, ControlStats& stats) const {
     const std::size_t n = in.scenario.N();
-    const double floor = clearance_floor(in.scenario.params);
+    const double floor = clearance_floor(in.scenario, i, j);
     const Vec<D> x_j = row<D>(agent_position(in.scenario, in.state, j), 0);
-    const Rows<D> r = rows_of<D>(in, memory[i], i, x_j);
+    const Rows<D> r = rows_of<D>(in, memory[i], i, j, x_j);
     if (r.b.e2 == 0.0) {
       row<D>(v.data(), i).setZero();
       return;
@@ -229,9 +241,10 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
                       (level >= 2 || w.norm() <= bound);
       if (ok || level == 3) {
         if (!ok) w.setZero();  // cannot happen (0 is feasible at level 3); a guard
-        if (o_.v_max > 0.0 && w.norm() > o_.v_max) {
+        const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
+        if (limit[0] > 0.0 && w.norm() > limit[0]) {
           if (level == 0) b(m - 1) = -hv;  // the hard rows: safety and clearance
-          limit_speed(A, b, w, D, stats);
+          limit_speed(A, b, w, D, limit, stats);
         }
         break;
       }
@@ -244,7 +257,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   void solve_pair(const ControlInput& in, const std::vector<Memory>& memory, std::size_t i, std::size_t j,
                   std::span<double> v, ControlStats& stats) const {
     const Vec<D> x_i = row<D>(in.state.x.data(), i), x_j = row<D>(in.state.x.data(), j);
-    const Rows<D> ri = rows_of<D>(in, memory[i], i, x_j), rj = rows_of<D>(in, memory[j], j, x_i);
+    const Rows<D> ri = rows_of<D>(in, memory[i], i, j, x_j), rj = rows_of<D>(in, memory[j], j, i, x_i);
     Vec<D> cai[kCrowd], caj[kCrowd];
     double cbi[kCrowd], cbj[kCrowd];
     const int ci = crowd_rows<D>(in, i, j, j, cai, cbi), cj = crowd_rows<D>(in, j, i, i, caj, cbj);
@@ -260,7 +273,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       A.setZero();
       int m = 0;
       A.row(m) << -ri.b.u.transpose(), ri.b.u.transpose();
-      b(m++) = o_.kappa * (ri.b.d - clearance_floor(in.scenario.params));
+      b(m++) = o_.kappa * (ri.b.d - clearance_floor(in.scenario, i, j));
       for (int q = 0; q < ci; ++q) {
         A.row(m).template head<D>() = cai[q].transpose();
         b(m++) = cbi[q];
@@ -290,9 +303,11 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       if (ok || level >= 2) {
         // level 2 is the pair's clearance and crowd rows, which w = 0 always meets
         if (!ok) w.setZero();
-        if (o_.v_max > 0.0 && (w.template head<D>().norm() > o_.v_max || w.template tail<D>().norm() > o_.v_max)) {
+        const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
+        if ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
+            (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1])) {
           if (level == 0) bm.tail(m - hard).setZero();
-          limit_speed(Am, bm, w, D, stats);
+          limit_speed(Am, bm, w, D, limit, stats);
         }
         break;
       }
@@ -314,9 +329,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     return o_.goal_nominal && e.dot(Vec<D>(w)) > 0.0;
   }
 
-  // The clearance rows aim at d_c (1 + 1e-6): the projection meets its rows up to a relative
-  // 1e-9, and this margin keeps a pair pressed against d_c from creeping below it by that.
-  static double clearance_floor(const Params& p) { return p.d_c * (1.0 + 1e-6); }
+  // The clearance rows aim at the pair's safety distance (1 + 1e-6): the projection meets its
+  // rows up to a relative 1e-9, and this margin keeps a pair pressed against it from creeping
+  // below it by that.
+  static double clearance_floor(const Scenario& s, std::size_t i, std::size_t j) {
+    return s.safety_distance(i, j) * (1.0 + 1e-6);
+  }
 
   static void count_level(int level, bool detour, ControlStats& stats) {
     if (detour) return;  // a detour gives up the rate on purpose; counted as a deadlock
@@ -325,24 +343,27 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     if (level >= 3) ++stats.infeasible_events;  // the exact clearance row could not be met
   }
 
-  // Speed limit ||v|| <= v_max for each agent (block of `dim` in w), the hard rows A w <= b kept:
-  // w0 = the smallest-norm point of the hard rows is feasible, w is feasible, so every point of
-  // the segment [w0, w] is; take the farthest one along it within the limit. If w0 itself is
-  // too fast, the hard rows cannot hold within v_max: w0 is scaled down and B may grow.
-  void limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, ControlStats& stats) const {
+  // Speed limit ||v|| <= limit[blk] for each agent (block of `dim` in w; a limit of 0 is none),
+  // the hard rows A w <= b kept: w0 = the smallest-norm point of the hard rows is feasible, w is
+  // feasible, so every point of the segment [w0, w] is; take the farthest one along it within
+  // the limits. If w0 itself is too fast, the hard rows cannot hold within the limit: w0 is
+  // scaled down and B may grow.
+  static void limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, const double* limit,
+                          ControlStats& stats) {
     ++stats.speed_limited;
     SmallVec zero = SmallVec::Zero(w.size()), w0(w.size());
     if (!project_onto_polyhedron(zero, A, b, w0)) w0 = zero;
     double s_max = 1.0;
     bool over = false;
     for (int blk = 0; blk < w.size() / dim; ++blk) {
+      if (limit[blk] <= 0.0) continue;
       const SmallVec a = w0.segment(blk * dim, dim), d = w.segment(blk * dim, dim) - a;
-      if (a.norm() > o_.v_max) {
+      if (a.norm() > limit[blk]) {
         over = true;
         continue;
       }
-      // largest s in [0, 1] with ||a + s d|| <= v_max
-      const double qa = d.squaredNorm(), qb = 2.0 * a.dot(d), qc = a.squaredNorm() - o_.v_max * o_.v_max;
+      // largest s in [0, 1] with ||a + s d|| <= limit
+      const double qa = d.squaredNorm(), qb = 2.0 * a.dot(d), qc = a.squaredNorm() - limit[blk] * limit[blk];
       if (qa > 0.0) s_max = std::min(s_max, (-qb + std::sqrt(std::max(0.0, qb * qb - 4 * qa * qc))) / (2 * qa));
     }
     w = w0 + std::clamp(s_max, 0.0, 1.0) * (w - w0);
@@ -351,7 +372,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       for (int blk = 0; blk < w.size() / dim; ++blk) {
         auto seg = w.segment(blk * dim, dim);
         const double nrm = seg.norm();
-        if (nrm > o_.v_max) seg *= o_.v_max / nrm;
+        if (limit[blk] > 0.0 && nrm > limit[blk]) seg *= limit[blk] / nrm;
       }
     }
   }
@@ -395,6 +416,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   }
 
   LbfOptions o_;
+  double excess_ = 0.0;   ///< the scenario's largest r_j - r [m]
+  bool uniform_ = true;   ///< every agent has radius r (crowd rows ordered by distance alone)
 };
 
 }  // namespace
@@ -407,7 +430,7 @@ ControllerInfo controller_lbf() {
       {O::choice("neighbor_velocity", {"simultaneous", "previous"},
                  "v_j: the neighbours' velocities at the same instant (a mutual pair solved jointly), or the last step's"),
        O::number("kappa", "5", 1e-9, 1e9, "clearance gain [1/s]: d/dt d >= -kappa (d - d_c)"),
-       O::number("v_max", "0 (none)", 0.0, 1e12, "speed limit [m/s]; 0: none"),
+       O::number("v_max", "0 (none)", 0.0, 1e12, "speed limit [m/s] of agents that give none of their own; 0: none"),
        O::number("max_speed", "0 (none)", 0.0, 1e12, "the same limit under the name the baselines give it"),
        O::number("deadlock_window", "1", 1e-9, 1e9, "[s] window of the progress check"),
        O::number("deadlock_progress", "0.1", 0.0, 1e9, "[m] an agent that gets less closer to its goal in a window is deadlocked"),
@@ -427,7 +450,7 @@ ControllerInfo controller_lbf() {
         opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress);
         opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
         opt.goal_nominal = o.choice("nominal") == "goal";
-        return std::make_unique<Lbf>(opt);
+        return std::make_unique<Lbf>(s, opt);
       }};
 }
 

@@ -59,7 +59,7 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
       const Vec<D> x_j = row<D>(agent_position(s, in.state, j), 0);
       const Vec<D> v_j = j < n ? Vec<D>(row<D>(in.state.v.data(), j)) : Vec<D>::Zero();
       const BarrierTerms<D> b =
-          barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, p.d_c, p.eps);
+          barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, s.safety_distance(i, j), p.eps);
       row<D>(v.data(), i) = velocity<D>(p, b, v_j, thread_stats_.mine());
     });
     thread_stats_.sum_into(stats);
@@ -70,8 +70,8 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
   template <int D>
   BarrierTerms<D> terms(const ControlInput& in, std::size_t i, std::size_t j) const {
     const Vec<D> x_j = row<D>(agent_position(in.scenario, in.state, j), 0);
-    const Params& p = in.scenario.params;
-    return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.scenario.goal.data(), i), x_j, p.d_c, p.eps);
+    return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.scenario.goal.data(), i), x_j,
+                            in.scenario.safety_distance(i, j), in.scenario.params.eps);
   }
 
   // Serial: a follower needs the velocity of the agent it looks at, computed before it.

@@ -56,7 +56,9 @@ struct OrcaOptions {
   double max_speed = 2.0;           ///< speed limit [m/s], >= 0
   double pref_speed = 2.0;          ///< preferred speed [m/s], in [0, max_speed]; max_speed
                                     ///< unless given (RVO2's Circle example uses 1)
-  double radius = 0.0;              ///< radius ORCA plans with [m], > 0; d_c / 2 unless given
+  bool pref_given = false;          ///< pref_speed was given (else each agent prefers its limit)
+  double radius = 0.0;              ///< radius ORCA plans with [m], > 0; d_c / 2 unless given;
+                                    ///< an agent of its own radius r_i plans with radius + r_i - r
 };
 
 struct Candidate {
@@ -84,10 +86,16 @@ struct OrcaWorkspace final : ControllerWorkspaceOf<OrcaWorkspace> {
 class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
  public:
   Orca(const Scenario& s, const OrcaOptions& o) : o_(o) {
-    // one grid query per agent reaches every kinetic and static neighbour it may use
+    // one grid query per agent reaches every kinetic and static neighbour it may use: the
+    // fastest agent of the largest radius (an over-estimate for the others)
+    double fastest = o_.max_speed, largest = s.params.r;
+    for (std::size_t i = 0; i < s.N(); ++i) {
+      fastest = std::max(fastest, s.speed_limit(i, o_.max_speed));
+      largest = std::max(largest, s.radius_of(i));
+    }
     query_radius_ = o_.neighbor_dist;
     for (std::size_t k = 0; k < s.M(); ++k)
-      query_radius_ = std::max(query_radius_, o_.time_horizon_obst * o_.max_speed + static_combined_radius(s, k));
+      query_radius_ = std::max(query_radius_, o_.time_horizon_obst * fastest + static_combined_radius(s, largest, k));
   }
   std::string_view name() const override { return "orca"; }
   bool uses_barrier() const override { return false; }
@@ -117,6 +125,7 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       }
       const Vec<D> x_i = row<D>(st.x.data(), i);
       const Vec<D> v_i = row<D>(st.v.data(), i);
+      const double max_speed = s.speed_limit(i, o_.max_speed), rho_i = rho(s, i), r_i = s.radius_of(i);
 
       // stage: neighbours. Kinetic: the max_neighbors nearest within neighbor_dist. Static:
       // every one whose disk can be reached within time_horizon_obst at max_speed (RVO2's
@@ -129,7 +138,7 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
         if (j < n) {
           if (o_.max_neighbors > 0 && d2 <= o_.neighbor_dist * o_.neighbor_dist) near_.push_back({d2, j});
         } else {
-          const double reach = o_.time_horizon_obst * o_.max_speed + static_combined_radius(s, j - n);
+          const double reach = o_.time_horizon_obst * max_speed + static_combined_radius(s, r_i, j - n);
           if (d2 <= reach * reach) statics_.push_back({d2, j});
         }
       });
@@ -152,11 +161,11 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
           const Vec<D> rel_pos = Vec<D>(row<D>(agent_position(s, st, c.j), 0)) - x_i;
           if (!obstacle) {
             const Vec<D> v_j = row<D>(st.v.data(), c.j);
-            h.push_back(orca::orca_half_space<D>(rel_pos, Vec<D>(v_i - v_j), 2.0 * o_.radius,
+            h.push_back(orca::orca_half_space<D>(rel_pos, Vec<D>(v_i - v_j), rho_i + rho(s, c.j),
                                                  o_.time_horizon, p.dt, 0.5, v_i));
           } else {
             const bool is_static = c.j >= n;
-            const double combined = is_static ? static_combined_radius(s, c.j - n) : 2.0 * o_.radius;
+            const double combined = is_static ? static_combined_radius(s, r_i, c.j - n) : rho_i + rho(s, c.j);
             h.push_back(orca::orca_half_space<D>(rel_pos, v_i, combined,
                                                  is_static ? o_.time_horizon_obst : o_.time_horizon,
                                                  p.dt, 1.0, v_i));
@@ -168,13 +177,14 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       // stage: preferred velocity, towards the goal, never past it within one step
       const Vec<D> to_goal = Vec<D>(row<D>(s.goal.data(), i)) - x_i;
       const double dist = to_goal.norm();
-      const Vec<D> v_pref =
-          dist > 0.0 ? Vec<D>((std::min(o_.pref_speed, dist / p.dt) / dist) * to_goal) : Vec<D>::Zero();
+      // the preferred speed: the option, or (by default) the agent's limit
+      const double pref = o_.pref_given ? std::min(o_.pref_speed, max_speed) : max_speed;
+      const Vec<D> v_pref = dist > 0.0 ? Vec<D>((std::min(pref, dist / p.dt) / dist) * to_goal) : Vec<D>::Zero();
 
       // stage: the linear program
       Vec<D> v_new;
       const orca::Outcome outcome = orca::orca_velocity<D>(
-          std::span<const orca::HalfSpace<D>>(h), hard_count, o_.max_speed, v_pref, v_new);
+          std::span<const orca::HalfSpace<D>>(h), hard_count, max_speed, v_pref, v_new);
       if (outcome != orca::Outcome::feasible) ++stats.infeasible_events;
       row<D>(v.data(), i) = v_new;
     });
@@ -183,10 +193,16 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
 
  private:
 
-  /// Centre distance ORCA keeps from static agent k [m]: rho plus its radius r_s inflated by
-  /// the same margin rho - r as the kinetic agents, i.e. r_s + 2 rho - r (at least rho).
-  double static_combined_radius(const Scenario& s, std::size_t k) const {
-    return std::max(o_.radius, s.static_radius[k] + 2.0 * o_.radius - s.params.r);
+  /// The radius ORCA plans agent i with [m]: rho + (r_i - r), its own radius inflated by the
+  /// margin rho - r, so that a pair keeps rho_i + rho_j = r_i + r_j + 2 rho - 2 r apart (its
+  /// safety distance at the default rho = d_c / 2).
+  double rho(const Scenario& s, std::size_t i) const { return o_.radius + (s.radius_of(i) - s.params.r); }
+
+  /// Centre distance ORCA keeps between an agent of radius r_i and static agent k [m]: rho_i
+  /// plus r_s inflated by the same margin rho - r, i.e. r_s + 2 rho_i - r_i (at least rho_i).
+  double static_combined_radius(const Scenario& s, double r_i, std::size_t k) const {
+    const double rho_i = o_.radius + (r_i - s.params.r);
+    return std::max(rho_i, s.static_radius[k] + 2.0 * rho_i - r_i);
   }
 
   OrcaOptions o_;
@@ -219,6 +235,7 @@ ControllerInfo controller_orca() {
             o.time_horizon = options.number("time_horizon", o.time_horizon);
             o.time_horizon_obst = options.number("time_horizon_obst", o.time_horizon_obst);
             o.max_speed = options.number("max_speed", o.max_speed);
+            o.pref_given = options.has("pref_speed");
             o.pref_speed = options.number("pref_speed", o.max_speed);
             o.radius = options.number("radius", 0.5 * s.params.d_c);
             return std::make_unique<Orca>(s, o);
