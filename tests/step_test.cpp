@@ -411,7 +411,8 @@ TEST(Stop, AnInterruptedRunTakesNoMoreSteps) {
 // --- the model is constant, the workspace holds no result -------------------------------
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+  // memcmp of an empty vector's null data() is undefined even for 0 bytes (UBSan)
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
 }
 
 // Everything of a state that a result is made of, compared bit for bit.
