@@ -28,6 +28,7 @@ add_library(ftnav_core
   generators.cpp
   neighbors.cpp
   output.cpp
+  resolve.cpp
   scenario_io.cpp
   integrate.cpp
   simulation.cpp
