@@ -255,8 +255,13 @@ Summary summarize(const Model& model, const State& st) {
       const double e = st.x[i * dim + k] - sc.goal[i * dim + k];
       e2 += e * e;
     }
-    s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i)});
+    double e0 = 0.0;  // the distance from start to goal
+    for (std::size_t k = 0; k < dim; ++k) e0 += (sc.start[i * dim + k] - sc.goal[i * dim + k]) * (sc.start[i * dim + k] - sc.goal[i * dim + k]);
+    const Params& p = sc.params;
+    s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i),
+                           settling_time(std::sqrt(e0), p.k1, p.alpha, sc.speed_limit(i, 0.0))});
   }
+  s.arrival_over_bound = arrival_over_bound(s.per_agent);
   return s;
 }
 

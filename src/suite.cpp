@@ -179,6 +179,7 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
   std::vector<GroupRow> rows;
   std::vector<std::vector<double>> makespans;
   std::vector<double> path, straight;
+  std::vector<std::vector<AgentOutcome>> arrivals;  // every agent of the group's cases
   for (const CaseResult& r : results) {
     auto it = std::find_if(rows.begin(), rows.end(), [&](const GroupRow& g) {
       return g.controller == r.controller && g.group == r.spec.group;
@@ -190,6 +191,7 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
       row.min_distance = std::numeric_limits<double>::infinity();
       rows.push_back(std::move(row));
       makespans.emplace_back();
+      arrivals.emplace_back();
       path.push_back(0.0);
       straight.push_back(0.0);
       it = rows.end() - 1;
@@ -211,6 +213,7 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
     if (s.all_arrived) makespans[g].push_back(s.makespan);
     for (const AgentOutcome& a : s.per_agent)
       if (!std::isnan(a.arrival_time)) path[g] += a.path_length;
+    arrivals[g].insert(arrivals[g].end(), s.per_agent.begin(), s.per_agent.end());
     for (std::size_t i = 0; i < s.per_agent.size(); ++i)
       if (!std::isnan(s.per_agent[i].arrival_time)) straight[g] += r.straight_line_of[i];
   }
@@ -219,6 +222,7 @@ std::vector<GroupRow> summarize(const std::vector<CaseResult>& results) {
     rows[g].max_makespan = makespans[g].empty() ? std::numeric_limits<double>::quiet_NaN()
                                                 : *std::max_element(makespans[g].begin(), makespans[g].end());
     rows[g].path_ratio = straight[g] > 0.0 ? path[g] / straight[g] : std::numeric_limits<double>::quiet_NaN();
+    rows[g].arrival_over_bound = arrival_over_bound(arrivals[g]).median;
   }
   return rows;
 }
@@ -261,13 +265,15 @@ std::string counter_values(const RunCounters& run, const ControlStats& control) 
 std::string rows_csv(const std::vector<GroupRow>& rows) {
   std::ostringstream o;
   o << "controller,group,cases,success_rate,all_arrived,diverged,cases_left_workspace,uncertifiable"
-    << counter_header() << ",median_makespan,max_makespan,min_distance,path_ratio,max_speed,wall_seconds\n";
+    << counter_header()
+    << ",median_makespan,max_makespan,min_distance,path_ratio,arrival_over_bound,max_speed,wall_seconds\n";
   for (const GroupRow& r : rows)
     o << csv(r.controller) << ',' << csv(r.group) << ',' << r.cases << ','
       << num(static_cast<double>(r.successes) / static_cast<double>(r.cases), 6) << ',' << r.all_arrived << ','
       << r.diverged << ',' << r.left_workspace << ',' << r.uncertifiable << counter_values(r.counters, r.control)
       << ',' << num(r.median_makespan, 8) << ',' << num(r.max_makespan, 8) << ',' << num(r.min_distance, 8) << ','
-      << num(r.path_ratio, 6) << ',' << num(r.max_speed, 6) << ',' << num(r.wall_seconds, 4) << '\n';
+      << num(r.path_ratio, 6) << ',' << num(r.arrival_over_bound, 6) << ',' << num(r.max_speed, 6) << ','
+      << num(r.wall_seconds, 4) << '\n';
   return o.str();
 }
 
@@ -275,9 +281,9 @@ std::string rows_markdown(const std::vector<GroupRow>& rows) {
   std::ostringstream o;
   o << "| controller | cases | success | all arrived | safety viol. (pair-steps) | collisions "
        "(pair-steps) | diverged | left workspace | singular / infeasible | deadlocks (resolved) | "
-       "rejected steps | makespan median / max [s] | min distance [m] | path / straight | "
-       "max speed [m/s] | wall [s] |\n"
-       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+       "rejected steps | makespan median / max [s] | arrival / bound (median) | min distance [m] | "
+       "path / straight | max speed [m/s] | wall [s] |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const GroupRow& r : rows) {
     o << "| " << r.controller << " — " << r.group << " | " << r.cases << " | "
       << num(100.0 * static_cast<double>(r.successes) / static_cast<double>(r.cases), 3) << "% | "
@@ -286,7 +292,8 @@ std::string rows_markdown(const std::vector<GroupRow>& rows) {
       << r.control.infeasible_events << " | " << r.control.deadlocks_detected << " ("
       << r.control.deadlocks_resolved << ") | " << r.counters.rejected_steps << " | "
       << (std::isnan(r.median_makespan) ? "—" : num(r.median_makespan) + " / " + num(r.max_makespan))
-      << " | " << num(r.min_distance, 3) << " | " << (std::isnan(r.path_ratio) ? "—" : num(r.path_ratio, 3))
+      << " | " << (std::isnan(r.arrival_over_bound) ? "—" : num(r.arrival_over_bound, 3)) << " | "
+      << num(r.min_distance, 3) << " | " << (std::isnan(r.path_ratio) ? "—" : num(r.path_ratio, 3))
       << " | " << num(r.max_speed, 3) << " | " << num(r.wall_seconds, 3) << " |\n";
   }
   return o.str();
@@ -296,14 +303,15 @@ std::string cases_csv(const std::vector<CaseResult>& results) {
   std::ostringstream o;
   o << "controller,group,scenario,settings,success,all_arrived,arrived,agents,makespan,min_distance,diverged,"
        "stop_reason"
-    << counter_header() << ",dt_min,max_speed,steps,wall_seconds\n";
+    << counter_header() << ",arrival_over_bound_median,arrival_over_bound_max,dt_min,max_speed,steps,wall_seconds\n";
   for (const CaseResult& r : results) {
     const Summary& s = r.summary;
     o << csv(r.controller) << ',' << csv(r.spec.group) << ',' << csv(r.spec.scenario) << ','
       << csv(describe(r.spec.overrides)) << ','
       << r.success() << ',' << s.all_arrived << ',' << s.arrived << ',' << s.agents << ',' << num(s.makespan, 8)
       << ',' << num(s.min_distance, 8) << ',' << s.diverged << ',' << s.stop_reason
-      << counter_values(s.counters, s.control) << ',' << num(s.dt_min, 6) << ',' << num(s.max_speed, 6) << ','
+      << counter_values(s.counters, s.control) << ',' << num(s.arrival_over_bound.median, 6) << ','
+      << num(s.arrival_over_bound.max, 6) << ',' << num(s.dt_min, 6) << ',' << num(s.max_speed, 6) << ','
       << s.steps << ',' << num(s.wall_seconds, 4) << '\n';
   }
   return o.str();

@@ -1,5 +1,6 @@
 #include "ftnav/summary.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ftnav {
@@ -20,7 +21,8 @@ json to_json(const Summary& s) {
                          {"arrival_time", number_or_null(a.arrival_time)},
                          {"path_length", a.path_length},
                          {"final_error", a.final_error},
-                         {"radius", a.radius}});
+                         {"radius", a.radius},
+                         {"settling_bound", a.settling_bound}});
   }
   json out = {
       {"scenario", s.scenario},
@@ -52,7 +54,30 @@ json to_json(const Summary& s) {
   out["uncertifiable_reason"] = text_or_null(s.uncertifiable_reason);
   out["wall_seconds"] = s.wall_seconds;
   out["agent_steps_per_second"] = s.agent_steps_per_second;
+  out["arrival_over_bound"] = {{"median", number_or_null(s.arrival_over_bound.median)},
+                               {"max", number_or_null(s.arrival_over_bound.max)}};
   out["per_agent"] = per_agent;
+  return out;
+}
+
+double settling_time(double e0, double k1, double alpha, double v_max) {
+  const double free = std::pow(e0, 1.0 - alpha) / (k1 * (1.0 - alpha));
+  if (!(v_max > 0.0)) return free;
+  const double e_star = std::pow(v_max / k1, 1.0 / alpha);  // below it the law is under its limit
+  if (e0 <= e_star) return free;
+  return (e0 - e_star) / v_max + std::pow(e_star, 1.0 - alpha) / (k1 * (1.0 - alpha));
+}
+
+BoundRatio arrival_over_bound(const std::vector<AgentOutcome>& agents) {
+  std::vector<double> r;
+  for (const AgentOutcome& a : agents)
+    if (!std::isnan(a.arrival_time) && a.settling_bound > 0.0) r.push_back(a.arrival_time / a.settling_bound);
+  BoundRatio out;
+  if (r.empty()) return out;
+  std::sort(r.begin(), r.end());
+  const std::size_t m = r.size() / 2;
+  out.median = r.size() % 2 ? r[m] : 0.5 * (r[m - 1] + r[m]);
+  out.max = r.back();
   return out;
 }
 

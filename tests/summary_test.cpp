@@ -7,6 +7,7 @@
 //  - operator+= adds every member (the tables' member pointers, distinct values).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -15,6 +16,8 @@
 #include <string>
 
 #include "ftnav/counters.hpp"
+#include "ftnav/scenario_io.hpp"
+#include "ftnav/simulation.hpp"
 #include "ftnav/summary.hpp"
 
 namespace ftnav {
@@ -187,6 +190,72 @@ void expect_distinct_members(const Table& table) {
 TEST(Counters, EveryMemberHasOneRow) {
   expect_distinct_members(kRunCounters);
   expect_distinct_members(kControlCounters);
+}
+
+}  // namespace
+}  // namespace ftnav
+
+namespace ftnav {
+namespace {
+
+// The settling time against the law integrated here with small steps: d||e||/dt =
+// -min(v_max, k1 ||e||^alpha) from e0 until ||e|| reaches 0.
+double integrated(double e0, double k1, double alpha, double v_max) {
+  double e = e0, t = 0.0;
+  const double h = 1e-4;
+  while (e > 0.0) {
+    // midpoint rule: the law is smooth away from e = 0, and the last step is cut to reach 0
+    auto speed = [&](double x) { return v_max > 0.0 ? std::min(v_max, k1 * std::pow(x, alpha)) : k1 * std::pow(x, alpha); };
+    const double half = e - 0.5 * h * speed(e);
+    const double s = half > 0.0 ? speed(half) : speed(e);
+    if (s * h >= e) return t + e / s;
+    e -= s * h;
+    t += h;
+  }
+  return t;
+}
+
+TEST(SettlingTime, MatchesTheLawIntegrated) {
+  for (const double e0 : {0.5, 7.0, 100.0})
+    for (const double alpha : {1.0 / 3.0, 0.5, 0.8})
+      for (const double v_max : {0.0, 1.0, 5.0}) {
+        const double k1 = 2.0, T = settling_time(e0, k1, alpha, v_max), ref = integrated(e0, k1, alpha, v_max);
+        EXPECT_NEAR(T, ref, 2e-3 * ref) << "e0 " << e0 << " alpha " << alpha << " v_max " << v_max;
+      }
+  // Bhat-Bernstein's form without a limit: 100^(2/3) / (10 (2/3)) = 3.23 s (docs/controllers.md)
+  EXPECT_NEAR(settling_time(100.0, 10.0, 1.0 / 3.0, 0.0), std::pow(100.0, 2.0 / 3.0) / (10.0 * 2.0 / 3.0), 1e-12);
+  EXPECT_EQ(settling_time(0.0, 10.0, 1.0 / 3.0, 0.0), 0.0);
+  // a limit above the law's largest speed changes nothing
+  EXPECT_EQ(settling_time(8.0, 1.0, 0.5, 100.0), settling_time(8.0, 1.0, 0.5, 0.0));
+}
+
+TEST(SettlingTime, ArrivalOverBoundSkipsAgentsThatDidNotArriveOrStartedThere) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<AgentOutcome> a(5);
+  a[0].arrival_time = 2.0, a[0].settling_bound = 1.0;   // 2
+  a[1].arrival_time = 3.0, a[1].settling_bound = 3.0;   // 1
+  a[2].arrival_time = nan, a[2].settling_bound = 1.0;   // never arrived
+  a[3].arrival_time = 0.0, a[3].settling_bound = 0.0;   // started at its goal
+  a[4].arrival_time = 6.0, a[4].settling_bound = 1.5;   // 4
+  const BoundRatio r = arrival_over_bound(a);
+  EXPECT_EQ(r.median, 2.0);
+  EXPECT_EQ(r.max, 4.0);
+  EXPECT_TRUE(std::isnan(arrival_over_bound({}).median));
+}
+
+TEST(SettlingTime, EachAgentOfARunHasItsBound) {
+  Simulation sim(resolve_scenario("circle-8"), "lbf");
+  sim.run(nullptr, 0);
+  const Summary s = sim.summary();
+  ASSERT_TRUE(s.all_arrived);
+  const Params& p = sim.scenario().params;
+  for (std::size_t i = 0; i < s.per_agent.size(); ++i) {
+    const double e0 = std::hypot(sim.scenario().start[2 * i] - sim.scenario().goal[2 * i],
+                                 sim.scenario().start[2 * i + 1] - sim.scenario().goal[2 * i + 1]);
+    EXPECT_DOUBLE_EQ(s.per_agent[i].settling_bound, settling_time(e0, p.k1, p.alpha, 0.0));
+  }
+  EXPECT_EQ(s.arrival_over_bound.median, arrival_over_bound(s.per_agent).median);
+  EXPECT_GE(s.arrival_over_bound.median, 0.95) << "arrival cannot beat the nominal law alone by much";
 }
 
 }  // namespace

@@ -62,6 +62,8 @@ struct GroupRow {
   double median_makespan = 0.0, max_makespan = 0.0;  ///< over cases where all arrived; NaN if none
   double min_distance = 0.0;       ///< [m], over all cases
   double path_ratio = 0.0;         ///< sum of path lengths / sum of straight lines, arrived agents
+  double arrival_over_bound = 0.0; ///< median over the arrived agents of all cases of
+                                   ///< arrival_time / settling_bound; NaN if none
   double max_speed = 0.0;          ///< [m/s]
   double wall_seconds = 0.0;       ///< sum over cases
 };

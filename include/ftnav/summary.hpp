@@ -16,7 +16,25 @@ struct AgentOutcome {
   double path_length;   ///< [m]
   double final_error;   ///< ||x_i - tau_i|| at the end [m]
   double radius = 0.0;  ///< r_i [m]
+  double settling_bound = 0.0;  ///< [s] settling_time() of its start: when the nominal law alone arrives
 };
+
+/// The time the finite-time law v = -k1 ||e||^(alpha-1) e takes from an error e0 to the goal
+/// [s] (docs/theory.md, "Settling time"): d||e||/dt = -k1 ||e||^alpha gives
+///     T = e0^(1-alpha) / (k1 (1 - alpha))                                (Bhat and Bernstein)
+/// and, saturated at a speed limit v_max > 0 (speed min(v_max, k1 ||e||^alpha)), the exact
+///     T = (e0 - e*) / v_max + e*^(1-alpha) / (k1 (1 - alpha)),  e* = (v_max / k1)^(1/alpha),
+/// while e0 > e* (the law is at its limit until ||e|| = e*), else the first form. v_max <= 0:
+/// no limit. e0 >= 0 [m], k1 > 0, alpha in (0, 1).
+double settling_time(double e0, double k1, double alpha, double v_max);
+
+/// Median and largest of arrival_time / settling_bound over the agents that arrived and had a
+/// bound > 0; NaN for both if there is none.
+struct BoundRatio {
+  double median = std::numeric_limits<double>::quiet_NaN();
+  double max = std::numeric_limits<double>::quiet_NaN();
+};
+BoundRatio arrival_over_bound(const std::vector<AgentOutcome>& agents);
 
 struct Summary {
   std::string scenario, controller;
@@ -46,6 +64,7 @@ struct Summary {
   double wall_seconds = 0.0;
   double agent_steps_per_second = 0.0;
   std::vector<AgentOutcome> per_agent;
+  BoundRatio arrival_over_bound;  ///< of per_agent
 };
 
 /// summary.json, fields in a reading order.
