@@ -136,4 +136,9 @@ inline ::testing::AssertionResult close(const VectorXd& a, const VectorXd& b, do
                                        << "): error " << err << " > " << tol << " * " << scale;
 }
 
+/// Agent i's row of a flat (N x dim) velocity array.
+inline VectorXd agent(const std::vector<double>& v, std::size_t i, int dim) {
+  return Eigen::Map<const VectorXd>(&v[i * dim], dim);
+}
+
 }  // namespace ftnav::test

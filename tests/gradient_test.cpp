@@ -22,9 +22,7 @@ using test::eq5_terms;
 using test::VectorXd;
 using test::World;
 
-VectorXd agent(const std::vector<double>& v, std::size_t i, int dim) {
-  return Eigen::Map<const VectorXd>(&v[i * dim], dim);
-}
+using test::agent;
 
 template <int D>
 void random_configurations(std::uint64_t seed) {

@@ -27,9 +27,7 @@ using test::eq5_terms;
 using test::VectorXd;
 using test::World;
 
-VectorXd agent(const std::vector<double>& v, std::size_t i, int dim) {
-  return Eigen::Map<const VectorXd>(&v[i * dim], dim);
-}
+using test::agent;
 
 // eq. 5 for agent i of w with the neighbour j and its velocity v_j.
 VectorXd eq5(const World& w, std::size_t i, const VectorXd& x_j, const VectorXd& v_j, double* scale = nullptr) {

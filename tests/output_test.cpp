@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "csv_test_util.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/scenario_io.hpp"
@@ -263,21 +264,8 @@ class Tee final : public Recorder {
   Recorder& next_;
 };
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
+using test::lines_of;
+using test::split;
 
 double parse(const std::string& s) {
   char* end = nullptr;

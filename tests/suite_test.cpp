@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_test_util.hpp"
 #include "ftnav/counters.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/scenario_io.hpp"
@@ -314,21 +315,8 @@ TEST(SuiteSummarize, GroupsPerControllerAndGroupInFirstAppearanceOrder) {
 
 // --- CSV ----------------------------------------------------------------------------------------
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.push_back("");
-  return out;
-}
-
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> out;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) out.push_back(line);
-  return out;
-}
+using test::lines_of;
+using test::split;
 
 // The header has each counter once; every line has the header's width; the counter columns
 // hold the values.
