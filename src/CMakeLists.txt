@@ -30,6 +30,7 @@ add_library(ftnav_core
   output.cpp
   resolve.cpp
   scenario_io.cpp
+  scenario_write.cpp
   integrate.cpp
   simulation.cpp
   step.cpp

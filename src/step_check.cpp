@@ -26,6 +26,8 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
   return find_step_violation(s, grid, x, x_new, out, scratch);
 }
 
+// Over 80 lines: its two stages (displacement lengths, then each agent's first partner) share
+// the grid's order, its slot-ordered copies and the lengths; apart, they would pass them all.
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
                          std::span<const double> nearest_distance) {

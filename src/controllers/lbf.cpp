@@ -244,7 +244,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
         if (limit[0] > 0.0 && w.norm() > limit[0]) {
           if (level == 0) b(m - 1) = -hv;  // the hard rows: safety and clearance
-          limit_speed(A, b, w, D, limit, stats);
+          ++stats.speed_limited;
+          if (!limit_speed(A, b, w, D, limit)) ++stats.barrier_relaxed;
         }
         break;
       }
@@ -307,7 +308,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         if ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
             (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1])) {
           if (level == 0) bm.tail(m - hard).setZero();
-          limit_speed(Am, bm, w, D, limit, stats);
+          ++stats.speed_limited;
+          if (!limit_speed(Am, bm, w, D, limit)) ++stats.barrier_relaxed;
         }
         break;
       }
@@ -341,40 +343,6 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     if (level >= 1) ++stats.rate_relaxed;
     if (level >= 2) ++stats.barrier_relaxed;
     if (level >= 3) ++stats.infeasible_events;  // the exact clearance row could not be met
-  }
-
-  // Speed limit ||v|| <= limit[blk] for each agent (block of `dim` in w; a limit of 0 is none),
-  // the hard rows A w <= b kept: w0 = the smallest-norm point of the hard rows is feasible, w is
-  // feasible, so every point of the segment [w0, w] is; take the farthest one along it within
-  // the limits. If w0 itself is too fast, the hard rows cannot hold within the limit: w0 is
-  // scaled down and B may grow.
-  static void limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, const double* limit,
-                          ControlStats& stats) {
-    ++stats.speed_limited;
-    SmallVec zero = SmallVec::Zero(w.size()), w0(w.size());
-    if (!project_onto_polyhedron(zero, A, b, w0)) w0 = zero;
-    double s_max = 1.0;
-    bool over = false;
-    for (int blk = 0; blk < w.size() / dim; ++blk) {
-      if (limit[blk] <= 0.0) continue;
-      const SmallVec a = w0.segment(blk * dim, dim), d = w.segment(blk * dim, dim) - a;
-      if (a.norm() > limit[blk]) {
-        over = true;
-        continue;
-      }
-      // largest s in [0, 1] with ||a + s d|| <= limit
-      const double qa = d.squaredNorm(), qb = 2.0 * a.dot(d), qc = a.squaredNorm() - limit[blk] * limit[blk];
-      if (qa > 0.0) s_max = std::min(s_max, (-qb + std::sqrt(std::max(0.0, qb * qb - 4 * qa * qc))) / (2 * qa));
-    }
-    w = w0 + std::clamp(s_max, 0.0, 1.0) * (w - w0);
-    if (over) {
-      ++stats.barrier_relaxed;
-      for (int blk = 0; blk < w.size() / dim; ++blk) {
-        auto seg = w.segment(blk * dim, dim);
-        const double nrm = seg.norm();
-        if (limit[blk] > 0.0 && nrm > limit[blk]) seg *= limit[blk] / nrm;
-      }
-    }
   }
 
   // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must

@@ -95,4 +95,36 @@ bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const Small
   return false;
 }
 
+// Speed limit ||v|| <= limit[blk] for each agent (block of `dim` in w; a limit of 0 is none),
+// the hard rows A w <= b kept: w0 = the smallest-norm point of the hard rows is feasible, w is
+// feasible, so every point of the segment [w0, w] is; take the farthest one along it within
+// the limits. If w0 itself is too fast, the hard rows cannot hold within the limit: w0 is
+// scaled down and B may grow.
+bool limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, const double* limit) {
+  SmallVec zero = SmallVec::Zero(w.size()), w0(w.size());
+  if (!project_onto_polyhedron(zero, A, b, w0)) w0 = zero;
+  double s_max = 1.0;
+  bool over = false;
+  for (int blk = 0; blk < w.size() / dim; ++blk) {
+    if (limit[blk] <= 0.0) continue;
+    const SmallVec a = w0.segment(blk * dim, dim), d = w.segment(blk * dim, dim) - a;
+    if (a.norm() > limit[blk]) {
+      over = true;
+      continue;
+    }
+    // largest s in [0, 1] with ||a + s d|| <= limit
+    const double qa = d.squaredNorm(), qb = 2.0 * a.dot(d), qc = a.squaredNorm() - limit[blk] * limit[blk];
+    if (qa > 0.0) s_max = std::min(s_max, (-qb + std::sqrt(std::max(0.0, qb * qb - 4 * qa * qc))) / (2 * qa));
+  }
+  w = w0 + std::clamp(s_max, 0.0, 1.0) * (w - w0);
+  if (over) {
+    for (int blk = 0; blk < w.size() / dim; ++blk) {
+      auto seg = w.segment(blk * dim, dim);
+      const double nrm = seg.norm();
+      if (limit[blk] > 0.0 && nrm > limit[blk]) seg *= limit[blk] / nrm;
+    }
+  }
+  return !over;
+}
+
 }  // namespace ftnav

@@ -21,4 +21,11 @@ using SmallRhs = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
 bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const SmallRhs& b, SmallVec& w,
                              double tol = 1e-9);
 
+/// Speed limits ||w_blk|| <= limit[blk] for each block of `dim` entries of w (limit 0: none),
+/// the rows A w <= b kept: w0, the smallest-norm point of the rows, and w are feasible, so every
+/// point of [w0, w] is; w becomes the farthest one along it within the limits. Returns false
+/// if w0 itself is too fast (the rows cannot hold within the limits): w0 is then scaled down
+/// per block and a row may be broken (lbf counts it as barrier_relaxed).
+bool limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, const double* limit);
+
 }  // namespace ftnav
