@@ -414,6 +414,23 @@ std::string apply_setting(json& doc, const std::string& setting) {
 }
 
 
+double Scenario::radius_spread() const {
+  const std::size_t all = N() + M();
+  if (all == 0) return 0.0;
+  double lo = radius_of(0), hi = lo;
+  for (std::size_t j = 1; j < all; ++j) {
+    lo = std::min(lo, radius_of(j));
+    hi = std::max(hi, radius_of(j));
+  }
+  return hi - lo;
+}
+
+bool Scenario::default_radii() const {
+  for (std::size_t j = 0; j < N() + M(); ++j)
+    if (radius_of(j) != params.r) return false;
+  return true;
+}
+
 double Scenario::largest_excess() const {
   double e = 0.0;
   for (const double r_i : radius) e = std::max(e, r_i - params.r);

@@ -23,15 +23,7 @@ Model::Model(Scenario scenario, const std::string& controller, const std::string
   certified_ = scenario_.certified.value_or(controller_->certified_by_default());
   max_steps_ = step_budget(scenario_.params);
   largest_excess_ = scenario_.largest_excess();
-  const std::size_t all = scenario_.N() + scenario_.M();
-  if (all > 0) {
-    double lo = scenario_.radius_of(0), hi = lo;
-    for (std::size_t j = 1; j < all; ++j) {
-      lo = std::min(lo, scenario_.radius_of(j));
-      hi = std::max(hi, scenario_.radius_of(j));
-    }
-    radius_spread_ = hi - lo;
-  }
+  radius_spread_ = scenario_.radius_spread();
 }
 
 Workspace::Workspace(const Model&) : impl_(std::make_unique<Impl>()) {}

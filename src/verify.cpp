@@ -108,12 +108,7 @@ void check(const Scenario& s, const Frames& f, std::size_t worst, VerifyReport& 
   const bool brute = n * (n + m) <= 4'000'000;
   // agents of unequal radii: the pair of least clearance may be another than the nearest, and
   // lies within the nearest's distance + spread (the largest radius less the smallest)
-  double r_lo = s.radius_of(0), r_hi = r_lo;
-  for (std::size_t j = 1; j < n + m; ++j) {
-    r_lo = std::min(r_lo, s.radius_of(j));
-    r_hi = std::max(r_hi, s.radius_of(j));
-  }
-  const double spread = r_hi - r_lo;
+  const double spread = s.radius_spread();
   r.min_clearance = std::numeric_limits<double>::infinity();
   std::vector<std::size_t> nearest(n), nearest_prev(n);
   std::vector<double> B(n), B_prev(n), gnorm_prev(n), rho_all;
@@ -246,7 +241,7 @@ VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
   }
   r.agents = s.N();
   r.d_c = s.params.d_c;
-  for (std::size_t j = 0; j < s.N() + s.M(); ++j) r.own_radii = r.own_radii || s.radius_of(j) != s.params.r;
+  r.own_radii = !s.default_radii();
   r.k1 = s.params.k1;
   r.alpha = s.params.alpha;
   const Frames f = read_trajectory(dir / "trajectory.csv", s.N(), s.dimension, r.has_barrier);

@@ -69,6 +69,10 @@ struct Scenario {
   /// The largest r_j - r over every agent, kinetic and static (0 if every radius is r) [m]:
   /// d_c + excess_i + largest_excess() bounds agent i's safety distance to any other. O(N + M).
   double largest_excess() const;
+  /// The largest radius less the smallest, over every agent, kinetic and static [m]. O(N + M).
+  double radius_spread() const;
+  /// Every agent, kinetic and static, has radius r (then each pair's safety distance is d_c).
+  bool default_radii() const;
   /// Agent i's own speed limit [m/s], or `fallback` (the controller's) where it gives none.
   double speed_limit(std::size_t i, double fallback) const {
     return max_speed.empty() || max_speed[i] <= 0.0 ? fallback : max_speed[i];

@@ -203,7 +203,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
  public:
   CbfQp(const Scenario& s, const CbfOptions& o)
       : o_(o), excess_(s.largest_excess()), polygon2_(speed_polytope<2>()), polygon3_(speed_polytope<3>()) {
-    for (std::size_t j = 0; j < s.N() + s.M() && uniform_; ++j) uniform_ = s.radius_of(j) == s.params.r;
+    uniform_ = s.default_radii();
   }
   std::string_view name() const override { return "cbf-qp"; }
   bool uses_barrier() const override { return false; }

@@ -76,7 +76,7 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
 class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
  public:
   Lbf(const Scenario& s, LbfOptions o) : o_(o), excess_(s.largest_excess()) {
-    for (std::size_t j = 0; j < s.N() + s.M() && uniform_; ++j) uniform_ = s.radius_of(j) == s.params.r;
+    uniform_ = s.default_radii();
   }
   std::string_view name() const override { return "lbf"; }
   bool uses_barrier() const override { return true; }
