@@ -27,8 +27,11 @@ add_library(ftnav_core
   fence.cpp
   generators.cpp
   neighbors.cpp
+  obstacle_grid.cpp
+  obstacle_map.cpp
   output.cpp
   resolve.cpp
+  routing.cpp
   scenario_io.cpp
   scenario_write.cpp
   integrate.cpp
@@ -38,6 +41,7 @@ add_library(ftnav_core
   suite.cpp
   summary.cpp
   verify.cpp
+  world_io.cpp
   ${FTNAV_CONTROLLER_SOURCES}
   ${FTNAV_SOLVER_SOURCES}
   ${FTNAV_EMBEDDED})

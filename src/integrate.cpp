@@ -23,14 +23,18 @@ void rk45_end_point(const Model& model, const State& st, Workspace::Impl& ws, do
     stage.x = x;
     stage.v = st.v;
     stage.arrived = st.arrived;
+    stage.target = st.target;
+    stage.leg = st.leg;
     index_agents(ws.stage_grid, ws.stage_grid_built, s, x);
     stage.neighborhood.nearest.resize(n);
     stage.neighborhood.distance.resize(n);
+    stage.neighborhood.obstacle.resize(st.neighborhood.obstacle.size());
     find_nearest(ws.stage_grid, stage.neighborhood);
+    find_nearest_obstacles(s, model.obstacles(), x, stage.neighborhood);
     dxdt.resize(n * dim);
     ControlStats ignored;  // counters count the evaluations at the start of steps only
-    model.controller().compute({s, stage, stage.neighborhood, ws.stage_grid, true}, st.controller.get(), dxdt,
-                               ignored);
+    model.controller().compute({s, stage, stage.neighborhood, ws.stage_grid, true, model.obstacles()},
+                               st.controller.get(), dxdt, ignored);
     for (std::size_t i = 0; i < n; ++i)
       if (st.arrived[i])
         for (std::size_t k = 0; k < dim; ++k) dxdt[i * dim + k] = 0.0;
@@ -49,7 +53,8 @@ bool propose_agent(const Scenario& s, const State& st, Workspace::Impl& ws, doub
   for (std::size_t k = 0; k < dim; ++k) ws.x_new[i * dim + k] = st.x[i * dim + k];
   if (st.arrived[i]) return true;
   const double* x = &st.x[i * dim];
-  const double* tau = &s.goal[i * dim];
+  const double* tau = &st.target[i * dim];  // the goal, or the next route point
+  const bool last_leg = st.leg[i] == s.route_length(i);
   const double* v = &st.velocity[i * dim];
   double disp[3] = {0, 0, 0};
   double euler2 = 0.0, e2 = 0.0;
@@ -81,7 +86,9 @@ bool propose_agent(const Scenario& s, const State& st, Workspace::Impl& ws, doub
     end_miss2 += (x[k] + disp[k] - tau[k]) * (x[k] + disp[k] - tau[k]);
   }
   double frac = 1.0;
-  if (end_miss2 <= tol2) {
+  if (!last_leg) {
+    // a route point is passed, not arrived at (advance_route takes the next)
+  } else if (end_miss2 <= tol2) {
     ws.arrive_at[i] = t0 + h;
   } else if (miss2 <= tol2) {
     frac = a;
@@ -92,10 +99,26 @@ bool propose_agent(const Scenario& s, const State& st, Workspace::Impl& ws, doub
     ws.x_new[i * dim + k] = x[k] + frac * disp[k];
     r2 += ws.x_new[i * dim + k] * ws.x_new[i * dim + k];
   }
-  return std::isfinite(r2) && r2 <= 100.0 * s.R * s.R;
+  return std::isfinite(r2) && (s.workspace == WorkspaceShape::none || r2 <= 100.0 * s.R * s.R);
 }
 
 }  // namespace
+
+void advance_route(const Scenario& s, State& st, std::size_t i) {
+  const std::size_t dim = static_cast<std::size_t>(s.dimension), len = s.route_length(i);
+  if (len == 0) return;
+  const double tol2 = s.params.waypoint_tolerance * s.params.waypoint_tolerance;
+  std::uint32_t& leg = st.leg[i];
+  while (leg < len) {
+    const double* p = s.route_point(i, leg);
+    double d2 = 0.0;
+    for (std::size_t k = 0; k < dim; ++k) d2 += (st.x[i * dim + k] - p[k]) * (st.x[i * dim + k] - p[k]);
+    if (d2 > tol2) break;
+    ++leg;
+  }
+  const double* to = leg < len ? s.route_point(i, leg) : &s.goal[i * dim];
+  for (std::size_t k = 0; k < dim; ++k) st.target[i * dim + k] = to[k];
+}
 
 bool propose(const Model& model, State& st, Workspace::Impl& ws, double h) {
   const Scenario& s = model.scenario();
@@ -141,7 +164,8 @@ void commit(const Model& model, State& st, Workspace::Impl& ws, double h) {
       r2 += ws.x_new[i * dim + k] * ws.x_new[i * dim + k];
     }
     if (!st.arrived[i]) part.max_speed = std::max(part.max_speed, std::sqrt(v2));
-    if (r2 > R2 && !st.left[i]) {
+    const bool outside = s.workspace == WorkspaceShape::disk ? r2 > R2 : !s.in_workspace(&ws.x_new[i * dim]);
+    if (outside && !st.left[i]) {
       st.left[i] = 1;
       ++part.left;
     }
@@ -169,6 +193,7 @@ void commit(const Model& model, State& st, Workspace::Impl& ws, double h) {
   st.counters.left_workspace += done.left;
   st.arrived_count += static_cast<std::size_t>(done.arrived);
   std::swap(st.x, ws.x_new);
+  if (!s.route_start.empty()) parallel_for(n, [&](std::size_t i) { advance_route(s, st, i); });
   ++st.steps;
   st.full_steps_only = st.full_steps_only && h == s.params.dt;
   st.dt_min = std::min(st.dt_min, h);

@@ -8,108 +8,17 @@
 
 #include "ftnav/error.hpp"
 #include "ftnav/generators.hpp"
+#include "json_reader.hpp"
+#include "routing.hpp"
+#include "world_io.hpp"
 #include "neighbors.hpp"
 
 namespace ftnav {
 
 using nlohmann::json;
+using namespace json_reader;
 
 namespace {
-
-std::string type_name(const json& j) {
-  if (j.is_number()) return "a number";
-  if (j.is_string()) {  // the value too: --set k1=nan gives the string "nan"
-    const std::string text = j.dump();
-    return "a string " + (text.size() > 40 ? text.substr(0, 36) + "...\"" : text);
-  }
-  if (j.is_boolean()) return "a boolean";
-  if (j.is_array()) return "an array";
-  if (j.is_object()) return "an object";
-  return "null";
-}
-
-std::string fmt(double x) {
-  std::ostringstream o;
-  o.precision(6);
-  o << x;
-  return o.str();
-}
-
-// One JSON object being read: checks that it has no field outside `known` (suggesting the
-// nearest valid name) and reads typed fields with their path for messages.
-class ObjectReader {
- public:
-  ObjectReader(const json& obj, std::string path, const std::string& source,
-               std::vector<std::string> known)
-      : obj_(obj), path_(std::move(path)), source_(source), known_(std::move(known)) {
-    if (!obj_.is_object()) fail(path_, "expected an object, got " + type_name(obj_));
-    for (const auto& [key, value] : obj_.items()) {
-      if (std::find(known_.begin(), known_.end(), key) != known_.end()) continue;
-      std::string hint = nearest_name(key, known_);
-      fail(at(key), "unknown field" + (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
-    }
-  }
-
-  bool has(const std::string& key) const { return obj_.contains(key) && !obj_[key].is_null(); }
-  const json& raw(const std::string& key) const { return obj_[key]; }
-  std::string at(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
-    throw InputError(source_, field, problem);
-  }
-
-  double number(const std::string& key, double fallback) const {
-    if (!has(key)) return fallback;
-    const json& j = obj_[key];
-    if (!j.is_number()) fail(at(key), "expected a number, got " + type_name(j));
-    const double x = j.get<double>();
-    if (!std::isfinite(x)) fail(at(key), "must be finite, got " + fmt(x));
-    return x;
-  }
-
-  long integer(const std::string& key, long fallback) const {
-    if (!has(key)) return fallback;
-    const double x = number(key, 0.0);
-    if (x != std::floor(x) || std::abs(x) > 9e15) fail(at(key), "expected an integer, got " + fmt(x));
-    return static_cast<long>(x);
-  }
-
-  std::string string(const std::string& key, const std::string& fallback) const {
-    if (!has(key)) return fallback;
-    const json& j = obj_[key];
-    if (!j.is_string()) fail(at(key), "expected a string, got " + type_name(j));
-    return j.get<std::string>();
-  }
-
- private:
-  const json& obj_;
-  std::string path_;
-  const std::string& source_;
-  std::vector<std::string> known_;
-};
-
-// A point of `dim` finite numbers at field `path`.
-void read_point(const json& j, int dim, const std::string& path, const std::string& source,
-                std::vector<double>& out) {
-  if (!j.is_array()) throw InputError(source, path, "expected " + std::to_string(dim) +
-                                                        " numbers, got " + type_name(j));
-  if (static_cast<int>(j.size()) != dim)
-    throw InputError(source, path, "expected " + std::to_string(dim) + " numbers, got " +
-                                       std::to_string(j.size()));
-  for (std::size_t k = 0; k < j.size(); ++k) {
-    if (!j[k].is_number())
-      throw InputError(source, path + "[" + std::to_string(k) + "]",
-                       "expected a number, got " + type_name(j[k]));
-    const double x = j[k].get<double>();
-    if (!std::isfinite(x))
-      throw InputError(source, path + "[" + std::to_string(k) + "]", "must be finite");
-    out.push_back(x);
-  }
-}
-
-void require(bool ok, const ObjectReader& r, const std::string& key, const std::string& problem) {
-  if (!ok) r.fail(r.at(key), problem);
-}
 
 // Where a set of points is (for messages): "agents[3].start" or "static_agents[7] (fence)".
 struct PointSet {
@@ -126,6 +35,10 @@ void check_separation(const Scenario& s, const PointSet& pts, const std::string&
   for (std::size_t i = 0; i < n; ++i) {
     double r2 = 0.0;
     for (int k = 0; k < dim; ++k) r2 += (*pts.x)[i * dim + k] * (*pts.x)[i * dim + k];
+    if (s.workspace != WorkspaceShape::disk) {
+      if (!s.in_workspace(&(*pts.x)[i * dim])) throw InputError(source, pts.name(i), "outside the workspace box");
+      continue;
+    }
     if (std::sqrt(r2) >= s.R)
       throw InputError(source, pts.name(i), "outside the workspace (distance " +
                                                 fmt(std::sqrt(r2)) + " from the centre, R = " +
@@ -158,10 +71,35 @@ void check_separation(const Scenario& s, const PointSet& pts, const std::string&
   }
 }
 
+// Waypoints and obstacles against the agents' points, then the routes (routing.hpp).
+template <class NameOf>
+void finish_world(Scenario& s, const std::vector<std::size_t>& waypoint_count, const NameOf& name_of) {
+  const std::size_t n = s.N();
+  const auto self = [](std::size_t i) { return i; };
+  check_obstacle_clearance(s, s.start, self, name_of("start"));
+  check_obstacle_clearance(s, s.goal, self, name_of("goal"));
+  if (!s.waypoints.empty()) {
+    s.waypoint_start.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) s.waypoint_start[i + 1] = s.waypoint_start[i] + static_cast<std::uint32_t>(waypoint_count[i]);
+    std::vector<std::size_t> owner;
+    for (std::size_t i = 0; i < n; ++i) owner.insert(owner.end(), waypoint_count[i], i);
+    const auto agent_of = [&](std::size_t q) { return owner[q]; };
+    const auto name = [&](std::size_t q) {
+      return "agents[" + std::to_string(owner[q]) + "].waypoints[" + std::to_string(q - s.waypoint_start[owner[q]]) + "]";
+    };
+    check_obstacle_clearance(s, s.waypoints, agent_of, name);
+    for (std::size_t q = 0; q < owner.size(); ++q)
+      if (!s.in_workspace(&s.waypoints[q * static_cast<std::size_t>(s.dimension)]))
+        throw InputError(s.source, name(q), "outside the workspace");
+  }
+  plan_routes(s);
+}
+
 const std::vector<std::string> kTopFields = {
     "name", "note", "dimension", "R", "seed", "r", "d_c", "eps", "alpha", "k1",
     "goal_tolerance", "dt", "t_end", "controller", "options", "fence", "agents", "generator",
-    "static_agents", "certified", "integrator", "max_speed"};
+    "static_agents", "certified", "integrator", "max_speed", "workspace", "obstacles", "routing",
+    "waypoint_tolerance"};
 
 }  // namespace
 
@@ -202,6 +140,8 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
   p.t_end = top.number("t_end", p.t_end);
   require(p.t_end > 0.0, top, "t_end", "must be > 0, got " + fmt(p.t_end));
   require(p.t_end / p.dt <= 1e12, top, "t_end", "more than 10^12 steps of dt");
+  p.waypoint_tolerance = top.number("waypoint_tolerance", p.waypoint_tolerance);
+  require(p.waypoint_tolerance > 0.0, top, "waypoint_tolerance", "must be > 0, got " + fmt(p.waypoint_tolerance));
   s.controller = top.string("controller", s.controller);
   if (top.has("certified")) {
     require(top.raw("certified").is_boolean(), top, "certified",
@@ -216,6 +156,11 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
             "expected an object, got " + type_name(top.raw("options")));
     s.options = top.raw("options");
   }
+
+  read_world(top, s);
+  s.routing = top.string("routing", s.routing);
+  require(s.routing == "none" || s.routing == "visibility", top, "routing",
+          "\"" + s.routing + "\" is not one of \"none\", \"visibility\"");
 
   // static agents given by the user
   if (top.has("static_agents")) {
@@ -234,14 +179,18 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
   }
 
   // the fence: false, or {count, radius}
-  bool fence = true;
+  bool fence = s.workspace == WorkspaceShape::disk;  // only the disk has a fence
   long fence_count = -1;
   double fence_radius = p.r;
   if (top.has("fence")) {
     const json& f = top.raw("fence");
     if (f.is_boolean()) {
       fence = f.get<bool>();
+      require(!fence || s.workspace == WorkspaceShape::disk, top, "fence",
+              "only a disk workspace has a fence (a box's walls are obstacles)");
     } else {
+      require(s.workspace == WorkspaceShape::disk, top, "fence",
+              "only a disk workspace has a fence (a box's walls are obstacles)");
       ObjectReader fr(f, "fence", source, {"count", "radius"});
       fence_count = fr.integer("count", -1);
       require(fence_count >= 0 || !fr.has("count"), fr, "count", "must be >= 0");
@@ -274,6 +223,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
 
   // kinetic agents: explicit, or from a generator
   std::vector<double> radius, speed;  // as given per agent (explicit agents)
+  std::vector<std::size_t> waypoint_count;
   const bool has_agents = top.has("agents"), has_generator = top.has("generator");
   if (has_agents == has_generator)
     top.fail(has_agents ? "generator" : "agents",
@@ -285,7 +235,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
     require(!arr.empty(), top, "agents", "needs at least one agent");
     for (std::size_t i = 0; i < arr.size(); ++i) {
       const std::string path = "agents[" + std::to_string(i) + "]";
-      ObjectReader a(arr[i], path, source, {"start", "goal", "radius", "max_speed"});
+      ObjectReader a(arr[i], path, source, {"start", "goal", "radius", "max_speed", "waypoints"});
       require(a.has("start"), a, "start", "missing");
       require(a.has("goal"), a, "goal", "missing");
       read_point(a.raw("start"), s.dimension, a.at("start"), source, s.start);
@@ -296,6 +246,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
               "with the margin d_c - 2 r = " + fmt(p.d_c - 2.0 * p.r) + " it leaves no safety distance");
       speed.push_back(a.number("max_speed", max_speed));
       require(!a.has("max_speed") || speed.back() > 0.0, a, "max_speed", "must be > 0, got " + fmt(speed.back()));
+      waypoint_count.push_back(read_waypoints(a, s));
     }
   } else {
     ObjectReader g(top.raw("generator"), "generator", source, {"type", "count", "radius"});
@@ -303,6 +254,8 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
     const long count = g.integer("count", 0);
     require(count >= 1, g, "count", "must be >= 1");
     require(count <= 100000000, g, "count", "at most 10^8 agents");
+    require(type != "random" || s.workspace == WorkspaceShape::disk, g, "type",
+            "the random generator places agents in a disk workspace; give agents for a box or none");
     if (type == "circle") {
       const double radius = g.number("radius", 0.5 * s.R);
       require(radius > 0.0 && radius < s.R, g, "radius", "must be in (0, R)");
@@ -352,6 +305,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
                        "(keep the fence, or add a static agent)");
   check_separation(s, {&s.start, name_of("start")}, source);
   check_separation(s, {&s.goal, name_of("goal")}, source);
+  finish_world(s, waypoint_count, name_of);
   return s;
 }
 

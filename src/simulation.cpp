@@ -24,6 +24,7 @@ Model::Model(Scenario scenario, const std::string& controller, const std::string
   max_steps_ = step_budget(scenario_.params);
   largest_excess_ = scenario_.largest_excess();
   radius_spread_ = scenario_.radius_spread();
+  obstacles_ = std::make_shared<const ObstacleMap>(scenario_);
 }
 
 Workspace::Workspace(const Model&) : impl_(std::make_unique<Impl>()) {}
@@ -42,7 +43,8 @@ std::size_t bytes(const V& v) {
 std::size_t state_bytes(const State& st) {
   return bytes(st.x) + bytes(st.v) + bytes(st.arrived) + bytes(st.neighborhood.nearest) +
          bytes(st.neighborhood.distance) + bytes(st.velocity) + bytes(st.barrier) + bytes(st.barrier_prev) +
-         bytes(st.arrival_time) + bytes(st.path_length) + bytes(st.left);
+         bytes(st.arrival_time) + bytes(st.path_length) + bytes(st.left) + bytes(st.target) + bytes(st.leg) +
+         bytes(st.neighborhood.obstacle);
 }
 }  // namespace
 
@@ -57,6 +59,7 @@ std::size_t Workspace::memory_bytes() const {
 std::size_t memory_bytes(const Model& model, const State& state, const Workspace& ws) {
   const Scenario& s = model.scenario();
   return bytes(s.start) + bytes(s.goal) + bytes(s.static_position) + bytes(s.static_radius) + state_bytes(state) +
+         model.obstacles().memory_bytes() +
          ws.memory_bytes();
 }
 

@@ -7,10 +7,36 @@
 #include "ftnav/vec.hpp"
 #include "parallel.hpp"
 #include "step_stages.hpp"
+#include "world_io.hpp"
 
 namespace ftnav {
 
 namespace {
+
+// the obstacles' part of the metrics: each agent closer to an obstacle than its obstacle
+// clearance is one safety violation, closer than its radius one collision (the nearest part
+// decides: an agent is counted once however many parts are near)
+void obstacle_metrics(const Scenario& s, State& st, Workspace::Impl& ws) {
+  const PairTally t = reduce_blocks(
+      s.N(), PairTally{},
+      [&](std::size_t begin, std::size_t end, PairTally& part) {
+        for (std::size_t i = begin; i < end; ++i) {
+          const double d = st.neighborhood.obstacle[i].distance, clearance = s.obstacle_clearance(i);
+          part.min_clearance = std::min(part.min_clearance, d - clearance);
+          if (d < clearance) ++part.below_safety;
+          if (d < s.radius_of(i)) ++part.in_contact;
+        }
+      },
+      [](PairTally& acc, const PairTally& part) {
+        acc.min_clearance = std::min(acc.min_clearance, part.min_clearance);
+        acc.below_safety += part.below_safety;
+        acc.in_contact += part.in_contact;
+      },
+      ws.pair_partials);
+  st.counters.safety_violations += t.below_safety;
+  st.counters.collisions += t.in_contact;
+  st.min_clearance = std::min(st.min_clearance, t.min_clearance);
+}
 
 // the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
 // in contact) and B_i(x_k)
@@ -53,6 +79,7 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
         acc.in_contact += part.in_contact;
       },
       ws.pair_partials);
+  if (!st.neighborhood.obstacle.empty()) obstacle_metrics(s, st, ws);
   st.min_distance_now = pairs.min_distance;
   st.counters.safety_violations += pairs.below_safety;
   st.counters.collisions += pairs.in_contact;
@@ -67,9 +94,9 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
         n, std::int64_t{0},
         [&](std::size_t begin, std::size_t end, std::int64_t& part) {
           for (std::size_t i = begin; i < end; ++i) {
-            st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(s.goal.data(), i),
-                                             row<D>(agent_position(s, st, st.neighborhood.nearest[i]), 0),
-                                             s.safety_distance(i, st.neighborhood.nearest[i]), p.eps);
+            const BarrierNeighbor nb = barrier_neighbor(s, st, st.neighborhood, i);
+            st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(st.target.data(), i),
+                                             row<D>(nb.position, 0), nb.safety_distance, p.eps);
             // barrier_prev is NaN for agents that had arrived: they are not steering on B
             if (st.steps > 0 && st.barrier[i] > st.barrier_prev[i] + 1e-12 * std::abs(st.barrier_prev[i])) ++part;
           }
@@ -102,6 +129,15 @@ void find_nearest(const UniformGrid& grid, Neighborhood& out) {
   });
 }
 
+void find_nearest_obstacles(const Scenario& s, const ObstacleMap& map, std::span<const double> x, Neighborhood& out) {
+  if (out.obstacle.empty()) return;
+  const std::size_t dim = static_cast<std::size_t>(s.dimension);
+  parallel_for(s.N(), [&](std::size_t i) {
+    const double radius = std::max(out.distance[i], s.obstacle_clearance(i)) * (1.0 + 1e-9);
+    out.obstacle[i] = map.nearest(&x[i * dim], radius);
+  });
+}
+
 void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   const ScopedThreads threads(ws.threads);
   const Scenario& s = model.scenario();
@@ -112,12 +148,14 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   ws.indexed = &st;
   ws.indexed_step = st.steps;
   find_nearest(ws.grid, st.neighborhood);
+  find_nearest_obstacles(s, model.obstacles(), st.x, st.neighborhood);
 
   // stage: metrics of the state x_k
   update_metrics(model, st, ws);
 
   // stage: control
-  model.controller().compute({s, st, st.neighborhood, ws.grid}, st.controller.get(), st.velocity, st.control);
+  model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles()}, st.controller.get(),
+                             st.velocity, st.control);
   parallel_for(n, [&](std::size_t i) {
     if (st.arrived[i])
       for (std::size_t k = 0; k < dim; ++k) st.velocity[i * dim + k] = 0.0;
@@ -151,6 +189,10 @@ void init(const Model& model, State& st, Workspace& workspace) {
   st.velocity.assign(n * dim, 0.0);
   st.neighborhood.nearest.assign(n, 0);
   st.neighborhood.distance.assign(n, 0.0);
+  if (!model.obstacles().empty()) st.neighborhood.obstacle.assign(n, ObstacleContact{});
+  st.target = s.goal;
+  st.leg.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) advance_route(s, st, i);
   if (model.controller().uses_barrier()) {
     st.barrier.assign(n, 0.0);
     st.barrier_prev.assign(n, 0.0);
@@ -166,7 +208,7 @@ void init(const Model& model, State& st, Workspace& workspace) {
       const double e = s.start[i * dim + k] - s.goal[i * dim + k];
       e2 += e * e;
     }
-    if (std::sqrt(e2) <= s.params.goal_tolerance) {
+    if (std::sqrt(e2) <= s.params.goal_tolerance && st.leg[i] == s.route_length(i)) {
       st.arrived[i] = 1;
       st.arrival_time[i] = 0.0;
       ++st.arrived_count;
@@ -196,14 +238,20 @@ bool step(const Model& model, State& st, Workspace& workspace) {
     if (!propose(model, st, ws, h)) return false;  // diverged: stopped, state unchanged
     PairViolation bad;
     if (!model.certified() ||
-        !find_step_violation(s, ws.grid, st.x, ws.x_new, bad, ws.step_check, st.neighborhood.distance))
+        (!find_step_violation(s, ws.grid, st.x, ws.x_new, bad, ws.step_check, st.neighborhood.distance) &&
+         !find_obstacle_violation(s, model.obstacles(), st.x, ws.x_new, bad, ws.step_check)))
       break;
     ++st.counters.rejected_steps;
     h *= 0.5;
     if (h < p.dt * kMinStepFraction) {
       std::ostringstream o;
-      o << "no step down to " << h << " s keeps agents " << bad.i << " and " << bad.j
-        << " at least d_c apart at t = " << st.t << " s (closest " << bad.distance << " m)";
+      if (bad.obstacle)
+        o << "no step down to " << h << " s keeps agent " << bad.i << " clear of "
+          << obstacle_name(s, model.obstacles().part_obstacle(static_cast<std::uint32_t>(bad.j))) << " at t = " << st.t
+          << " s (closest " << bad.distance << " m)";
+      else
+        o << "no step down to " << h << " s keeps agents " << bad.i << " and " << bad.j
+          << " at least d_c apart at t = " << st.t << " s (closest " << bad.distance << " m)";
       st.stop_detail = o.str();
       stop(st, "uncertifiable step");
       return false;

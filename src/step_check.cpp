@@ -20,6 +20,39 @@ double closest_approach(const double* p, const double* w, int dim) {
   return std::sqrt(d2);
 }
 
+bool find_obstacle_violation(const Scenario& s, const ObstacleMap& map, std::span<const double> x,
+                             std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch) {
+  if (map.empty()) return false;
+  const std::size_t dim = static_cast<std::size_t>(s.dimension);
+  using First = StepCheckScratch::First;
+  const First first = reduce_blocks(
+      s.N(), First{},
+      [&](std::size_t begin, std::size_t end, First& part) {
+        for (std::size_t i = begin; i < end && !part.found; ++i) {
+          const double *a = &x[i * dim], *b = &x_new[i * dim];
+          bool moved = false;
+          for (std::size_t k = 0; k < dim; ++k) moved = moved || a[k] != b[k];
+          if (!moved) continue;
+          const double clearance = s.obstacle_clearance(i);
+          map.for_each_part_near_motion(a, b, clearance, [&](std::uint32_t p) {
+            if (part.found) return;
+            const double closest = map.closest_on_motion(p, a, b);
+            if (closest >= clearance) return;
+            // already closer at the start: it may only move away
+            if (closest < std::min(clearance, map.contact(p, a).distance) * (1.0 - 1e-12) ||
+                closest < 0.0)
+              part = {true, {i, p, closest, true}};
+          });
+        }
+      },
+      [](First& acc, const First& part) {
+        if (part.found && (!acc.found || part.hit.i < acc.hit.i)) acc = part;
+      },
+      scratch.first_partials);
+  if (first.found) out = first.hit;
+  return first.found;
+}
+
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out) {
   StepCheckScratch scratch;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "neighbors.hpp"
+#include "ftnav/obstacles.hpp"
 #include "ftnav/scenario.hpp"
 
 namespace ftnav {
@@ -24,6 +25,7 @@ double closest_approach(const double* p, const double* w, int dim);
 struct PairViolation {
   std::size_t i = 0, j = 0;
   double distance = 0.0;  ///< closest approach [m]
+  bool obstacle = false;  ///< against an obstacle part: j is the part (ObstacleMap)
 };
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out);
@@ -49,5 +51,12 @@ struct StepCheckScratch {
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
                          std::span<const double> nearest_distance = {});
+
+/// The first kinetic agent (lowest i) that, moving in a straight line from x to x_new, comes
+/// closer to an obstacle part than its obstacle clearance at some instant of the step (or, if
+/// already closer at its start, gets closer still); exact per part
+/// (ObstacleMap::closest_on_motion). False if none, or no obstacles.
+bool find_obstacle_violation(const Scenario& s, const ObstacleMap& map, std::span<const double> x,
+                             std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch);
 
 }  // namespace ftnav

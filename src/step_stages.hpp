@@ -59,6 +59,14 @@ void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<c
 /// found before bounds the search).
 void find_nearest(const UniformGrid& grid, Neighborhood& out);
 
+/// The nearest obstacle part of every kinetic agent (Neighborhood::obstacle), after
+/// find_nearest; nothing in a world without obstacles.
+void find_nearest_obstacles(const Scenario& s, const ObstacleMap& map, std::span<const double> x, Neighborhood& out);
+
+/// Agent i takes the route points it is within waypoint_tolerance of, in order; state.target
+/// becomes the next one, or its goal.
+void advance_route(const Scenario& s, State& state, std::size_t i);
+
 /// The stages at state.x: neighbours, metrics, control, stop checks.
 void evaluate(const Model& model, State& state, Workspace::Impl& ws);
 

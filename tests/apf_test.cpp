@@ -103,6 +103,8 @@ World random_world(int dim, Random& rng, std::vector<VectorXd>& others) {
   w.state.x = s.start;
   w.state.v.assign(s.start.size(), 0.0);
   w.state.arrived.assign(s.N(), 0);
+  w.state.target = s.goal;
+  w.state.leg.assign(s.N(), 0);
   return w;
 }
 

@@ -203,6 +203,8 @@ TYPED_TEST(BarrierTest, Lemma2HoldsForTheLbfPaperController) {
     st.v.assign(2 * D, 0.0);
     for (int k = 0; k < D; ++k) st.v[D + k] = v_j[k];
     st.arrived.assign(2, 0);
+    st.target = s.goal;
+    st.leg.assign(2, 0);
     UniformGrid grid;
     grid.build(D, st.x, s.static_position);
     Neighborhood nb;

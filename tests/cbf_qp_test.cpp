@@ -279,6 +279,8 @@ World random_world(int dim, std::size_t n, std::uint64_t seed, double box, bool 
   w.state.x = s.start;
   w.state.v.assign(n * dim, 0.0);
   w.state.arrived.assign(n, 0);
+  w.state.target = s.goal;
+  w.state.leg.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) w.state.arrived[i] = rng.uniform() < 0.15;
   w.index();
   return w;

@@ -13,8 +13,11 @@ struct Surroundings {
   UniformGrid grid;
   Neighborhood nb;
 
-  /// Indexes the kinetic agents at state.x and the static ones; the nearest of each.
-  void index(const Scenario& scenario, const State& state) {
+  /// Indexes the kinetic agents at state.x and the static ones; the nearest of each. Each
+  /// agent steers to its goal (state.target, as init() sets it without a route).
+  void index(const Scenario& scenario, State& state) {
+    state.target = scenario.goal;
+    state.leg.assign(scenario.N(), 0);
     grid.build(scenario.dimension, state.x, scenario.static_position);
     const std::size_t n = scenario.N();
     nb.nearest.assign(n, 0);

@@ -125,6 +125,8 @@ inline World random_world(int dim, std::size_t n, std::mt19937_64& rng) {
   s.start = w.state.x;
   for (std::size_t k = 0; k < n * static_cast<std::size_t>(dim); ++k) w.state.v.push_back(3.0 * normal(rng));
   w.state.arrived.assign(n, 0);
+  w.state.target = s.goal;
+  w.state.leg.assign(n, 0);
   return w;
 }
 

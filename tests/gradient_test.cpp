@@ -118,6 +118,8 @@ TEST(Gradient, StallsAtLemma4sCriticalPoint) {
     s.goal.insert(s.goal.end(), x_j.data(), x_j.data() + dim);
     w.state.v.assign(2 * dim, 0.0);
     w.state.arrived.assign(2, 0);
+    w.state.target = s.goal;
+    w.state.leg.assign(2, 0);
     ControlStats stats;
     const std::vector<double> v = w.compute("gradient", nlohmann::json::object(), stats);
     // ||v|| = k1 ||g||^alpha with ||g|| at rounding level: tiny against the 10 m/s or so of

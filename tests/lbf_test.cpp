@@ -116,6 +116,8 @@ RandomState random_state(const Scenario& base, std::mt19937_64& rng) {
         out.state.v[i * dim + k] = 0.0;
       }
     }
+  out.state.target = out.s.goal;
+  out.state.leg.assign(n, 0);
   return out;
 }
 
@@ -250,6 +252,8 @@ TEST(LbfRows, PreviousModeSolvesBothAgentsOfAPair) {
   st.x = s0.start;
   st.v.assign(4, 0.0);
   st.arrived.assign(2, 0);
+  st.target = s0.goal;
+  st.leg.assign(2, 0);
   Neighborhood nb;
   for (std::size_t i = 0; i < 2; ++i) {
     const Nearest q = nearest_brute_force(2, st.x, s0.static_position, i);

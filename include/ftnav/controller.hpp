@@ -36,6 +36,8 @@ struct ControlInput {
   /// True at an intermediate stage of a multi-stage integrator: the state is a trial one, so
   /// a controller with memory (deadlock detection) must not update it.
   bool intermediate = false;
+  /// The obstacles and the walls of a box workspace (ObstacleMap::none() if there are none).
+  const ObstacleMap& obstacles = ObstacleMap::none();
 };
 
 class Controller {
@@ -60,6 +62,28 @@ class Controller {
 inline const double* agent_position(const Scenario& s, const State& st, std::size_t j) {
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   return j < n ? &st.x[j * dim] : &s.static_position[(j - n) * dim];
+}
+
+/// The neighbour agent i's barrier B_i is taken against (docs/theory.md, "Obstacles"): its
+/// nearest agent, or the nearest point of an obstacle where that leaves less clearance
+/// (distance less safety distance; an obstacle point is a static neighbour of radius 0).
+struct BarrierNeighbor {
+  static constexpr std::size_t kObstacle = static_cast<std::size_t>(-2);
+  std::size_t j;             ///< the nearest agent (kinetic < N, static), or kObstacle
+  const double* position;    ///< its position (dimension numbers) [m]
+  double safety_distance;    ///< the pair's safety distance [m]
+  bool obstacle() const { return j == kObstacle; }
+};
+
+inline BarrierNeighbor barrier_neighbor(const Scenario& s, const State& st, const Neighborhood& nb, std::size_t i) {
+  const std::size_t j = nb.nearest[i];
+  if (!nb.obstacle.empty()) {
+    const ObstacleContact& c = nb.obstacle[i];
+    const double clearance = s.obstacle_clearance(i);
+    if (j >= s.N() + s.M() || c.distance - clearance < nb.distance[i] - s.safety_distance(i, j))
+      return {BarrierNeighbor::kObstacle, c.point, clearance};
+  }
+  return {j, agent_position(s, st, j), s.safety_distance(i, j)};
 }
 
 }  // namespace ftnav

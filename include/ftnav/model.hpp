@@ -35,10 +35,13 @@ class Model {
   /// The largest radius minus the smallest, over every agent, kinetic and static [m]; 0 when
   /// they are all alike (then each agent's nearest is also its pair of least clearance).
   double radius_spread() const { return radius_spread_; }
+  /// The scenario's obstacles and workspace walls, indexed once.
+  const ObstacleMap& obstacles() const { return *obstacles_; }
 
  private:
   Scenario scenario_;
   std::shared_ptr<const Controller> controller_;  ///< shared by copies: it is immutable
+  std::shared_ptr<const ObstacleMap> obstacles_;  ///< the same
   bool certified_ = false;
   std::int64_t max_steps_ = 0;
   double largest_excess_ = 0.0, radius_spread_ = 0.0;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "ftnav/obstacles.hpp"
+
 namespace ftnav {
 
 /// The paper's parameters (paper section III and V; docs/theory.md, section 'Model').
@@ -24,6 +26,8 @@ struct Params {
   double goal_tolerance = 1e-3;  ///< an agent this close to its goal has arrived [m], > 0
   double dt = 1e-3;              ///< time step [s], > 0
   double t_end = 100.0;          ///< the run stops at this time if not all arrived [s], > 0
+  double waypoint_tolerance = 1.0;  ///< an agent this close to its next waypoint takes the one
+                                    ///< after [m], > 0
 };
 
 struct Scenario {
@@ -31,7 +35,9 @@ struct Scenario {
   std::string note;         ///< free text: where the scenario comes from, what was chosen
   std::string source;       ///< where it was read (a file, "built-in NAME"), for messages only
   int dimension = 2;        ///< n = 2 (disk) or 3 (ball)
-  double R = 98.0;          ///< workspace radius [m]; the workspace is centred at the origin
+  double R = 98.0;          ///< workspace radius [m] (a disk workspace, centred at the origin)
+  WorkspaceShape workspace = WorkspaceShape::disk;
+  std::vector<double> box_min, box_max;  ///< (dimension) corners of a box workspace [m]
   std::uint64_t seed = 1;   ///< seed of every random choice (generators, perturbations)
   Params params;
   std::string controller = "lbf-paper";  ///< controller used when none is named
@@ -53,8 +59,33 @@ struct Scenario {
   std::vector<double> static_radius;    ///< (M) radii [m]
   std::vector<std::string> static_label;  ///< (M) "fence" or a user's label, for people only
 
+  std::vector<Obstacle> obstacles;  ///< as given (obstacles.hpp)
+
+  // routes: the points agent i visits in order before its goal
+  std::vector<std::uint32_t> waypoint_start;  ///< (N + 1) agent i's given waypoints are
+                                              ///< waypoints[start_i, start_{i+1}); empty: none
+  std::vector<double> waypoints;  ///< (W x dimension) as given [m]
+  std::string routing = "none";   ///< "none" or "visibility" (routing.hpp)
+  std::vector<std::uint32_t> route_start;  ///< (N + 1) as waypoint_start, for route; empty: none
+  std::vector<double> route;  ///< (P x dimension) what agent i steers through before its goal:
+                              ///< its waypoints, with routing the shortest path through them [m]
+
   std::size_t N() const { return start.size() / static_cast<std::size_t>(dimension); }
   std::size_t M() const { return static_radius.size(); }
+  /// The number of route points agent i visits before its goal.
+  std::size_t route_length(std::size_t i) const {
+    return route_start.empty() ? 0 : route_start[i + 1] - route_start[i];
+  }
+  /// Route point q of agent i (q < route_length(i)), dimension numbers.
+  const double* route_point(std::size_t i, std::size_t q) const {
+    return &route[(route_start[i] + q) * static_cast<std::size_t>(dimension)];
+  }
+  /// x (dimension numbers) is inside the workspace: within R of the origin (disk), in the
+  /// box, or anywhere (none).
+  bool in_workspace(const double* x) const;
+  /// The safety clearance of agent i to an obstacle [m]: r_i + m, evaluated as
+  /// d_c + (r_i - r) - r, the safety distance to a static neighbour of radius 0.
+  double obstacle_clearance(std::size_t i) const { return params.d_c + (radius_of(i) - params.r) - params.r; }
 
   /// The radius of agent j (kinetic j < N, static j - N) [m].
   double radius_of(std::size_t j) const {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "ftnav/counters.hpp"
+#include "ftnav/obstacles.hpp"
 
 namespace ftnav {
 
@@ -57,6 +58,10 @@ struct Neighborhood {
   std::vector<std::size_t> nearest;  ///< (N) index j of the nearest agent: kinetic j < N,
                                      ///< static j - N; ties to the lowest index
   std::vector<double> distance;      ///< (N) ||x_i - x_j|| [m]
+  /// (N) the nearest obstacle part of each agent among those within max(distance_i, its
+  /// obstacle clearance) (farther ones matter neither for B_i nor for safety); distance =
+  /// infinity if none. Empty in a world without obstacles or walls.
+  std::vector<ObstacleContact> obstacle;
 };
 
 struct State {
@@ -67,6 +72,10 @@ struct State {
   std::vector<double> v;     ///< (N x dimension) velocity applied over the last step [m/s]
                              ///< (0 before the first); the sensed v_j of the paper's model
   std::vector<std::uint8_t> arrived;  ///< (N) 1 once agent i is within goal_tolerance of tau_i
+  std::vector<double> target;  ///< (N x dimension) the point agent i steers to now: its next
+                               ///< route point, or its goal tau_i once past them [m]
+  std::vector<std::uint32_t> leg;  ///< (N) route points agent i has passed; its goal when
+                                   ///< leg_i = Scenario::route_length(i)
 
   // what the stages derive at x (t): neighbours, the barrier, the next velocity
   Neighborhood neighborhood;   ///< nearest agent of each kinetic agent at x

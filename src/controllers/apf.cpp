@@ -80,7 +80,7 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
         return;
       }
       const Vec<D> x_i = row<D>(in.state.x.data(), i);
-      const Vec<D> e = x_i - row<D>(s.goal.data(), i);
+      const Vec<D> e = x_i - row<D>(in.state.target.data(), i);
       const double dist = e.norm();
 
       // attraction: quadratic within d*, conic beyond, never past the goal in one step; d* is

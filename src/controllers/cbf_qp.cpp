@@ -241,7 +241,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         return;
       }
       const Vec<D> x_i = row<D>(in.state.x.data(), i);
-      const Vec<D> e = Vec<D>(row<D>(s.goal.data(), i)) - x_i;
+      const Vec<D> e = Vec<D>(row<D>(in.state.target.data(), i)) - x_i;
 
       // nominal: k_nom (tau_i - x_i), at most max_speed and the remaining distance per step
       Vec<D> u_nom = o_.k_nom * e;
@@ -322,7 +322,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
     const double t = in.state.t, W = o_.deadlock_window;
     for (std::size_t i = 0; i < s.N(); ++i) {
       Memory& m = memory[i];
-      const double err = (row<D>(in.state.x.data(), i) - row<D>(s.goal.data(), i)).norm();
+      const double err = (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm();
       if (in.state.arrived[i]) {
         if (m.detoured) ++stats.deadlocks_resolved;
         m.detoured = false;

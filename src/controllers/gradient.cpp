@@ -29,10 +29,9 @@ class Gradient final : public Controller {
     const Params& p = s.params;
     // every agent from the state at t alone: independent, split over the threads
     parallel_for(s.N(), [&](std::size_t i) {
-      const std::size_t j = in.neighborhood.nearest[i];
-      const Vec<D> x_j = row<D>(agent_position(s, in.state, j), 0);
-      const BarrierTerms<D> b = barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j,
-                                                 s.safety_distance(i, j), p.eps);
+      const BarrierNeighbor nb = barrier_neighbor(s, in.state, in.neighborhood, i);
+      const BarrierTerms<D> b = barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i),
+                                                 row<D>(nb.position, 0), nb.safety_distance, p.eps);
       const double gn = b.g.norm();
       row<D>(v.data(), i) = gn > 0.0 ? Vec<D>(-p.k1 * std::pow(gn, p.alpha - 1.0) * b.g) : Vec<D>::Zero();
     });

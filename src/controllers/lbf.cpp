@@ -59,6 +59,7 @@ struct Memory {
   double detour_until = 0.0;  ///< [s]
   double detour_left = 0.0;   ///< [s] > 0 while detouring
   bool detoured = false;      ///< detected and not yet resolved
+  std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
 };
 
 /// lbf's memory between steps (deadlock windows) and its scratch.
@@ -69,6 +70,7 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   std::vector<std::uint8_t> order_state;
   std::vector<std::size_t> order_stack;
   std::vector<std::size_t> level_start;   ///< first task of each level, then tasks.size()
+  std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
   TaskLevelScratch level_scratch;
   ThreadStats thread_stats;               ///< counters of each thread during compute()
 };
@@ -88,7 +90,14 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const std::size_t n = s.N();
     if (!in.intermediate) update_deadlocks<D>(in, w.memory, stats);
 
-    neighbor_order(n, in.neighborhood.nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
+    // with obstacles, an agent whose barrier neighbour is an obstacle point is solved alone
+    const std::vector<std::size_t>* nearest = &in.neighborhood.nearest;
+    if (!in.neighborhood.obstacle.empty()) {
+      w.barrier_nearest.resize(n);
+      parallel_for(n, [&](std::size_t i) { w.barrier_nearest[i] = barrier_neighbor(s, in.state, in.neighborhood, i).j; });
+      nearest = &w.barrier_nearest;
+    }
+    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
     // level by level (task_levels.hpp): a level's tasks only read velocities of lower levels,
     // so each level is split over the threads with the same bits as in order
     order_by_level(n, w.tasks, w.level_start, w.level_scratch);
@@ -132,8 +141,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   Rows<D> rows_of(const ControlInput& in, const Memory& m, std::size_t i, std::size_t j, const Vec<D>& x_j) const {
     const Scenario& s = in.scenario;
     const Params& p = s.params;
-    Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, s.safety_distance(i, j),
-                               p.eps),
+    Rows<D> r{barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i), x_j,
+                               pair_safety(s, i, j), p.eps),
               Vec<D>::Zero(), 0.0};
     const double gn = r.b.g.norm();
     const bool goal = o_.goal_nominal && r.b.e2 > 0.0;
@@ -160,6 +169,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   template <int D>
   int crowd_rows(const ControlInput& in, std::size_t i, std::size_t skip, std::size_t skip2,
                  Vec<D>* a, double* rhs) const {
+    if (!in.obstacles.empty()) return crowd_rows_with_obstacles<D>(in, i, skip, skip2, a, rhs);
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
     const double excess_i = s.radius_of(i) - s.params.r;
@@ -199,6 +209,62 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     return c;
   }
 
+  // The same rows where there are obstacles: every obstacle part within the clearance radius
+  // (a point of radius 0: the radius less r) is a candidate beside the agents, a static one
+  // (full responsibility), ordered with them by clearance; the part that is i's barrier
+  // neighbour (skip = kObstacle) has the exact row already.
+  template <int D>
+  int crowd_rows_with_obstacles(const ControlInput& in, std::size_t i, std::size_t skip, std::size_t skip2,
+                                Vec<D>* a, double* rhs) const {
+    const Scenario& s = in.scenario;
+    const std::size_t n = s.N();
+    const double excess_i = s.radius_of(i) - s.params.r;
+    const Vec<D> x_i = row<D>(in.state.x.data(), i);
+    struct Near {
+      double key;      ///< distance less the other's excess: least clearance first
+      std::size_t k;   ///< the agent, or n + M + part for an obstacle part
+      Vec<D> row;      ///< -u: the row's coefficients
+      double rhs;
+    };
+    Near best[kCrowd];
+    int c = 0;
+    auto offer = [&](const Near& cand) {
+      auto before = [](const Near& x, const Near& y) { return x.key < y.key || (x.key == y.key && x.k < y.k); };
+      if (c == kCrowd && !before(cand, best[c - 1])) return;
+      int pos = c < kCrowd ? c++ : c - 1;
+      while (pos > 0 && before(cand, best[pos - 1])) {
+        best[pos] = best[pos - 1];
+        --pos;
+      }
+      best[pos] = cand;
+    };
+    const double reach = o_.clearance_radius + excess_i + excess_;
+    if (in.neighborhood.distance[i] <= reach * (1.0 + 1e-9))
+      in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
+        if (k == i || k == skip || k == skip2) return;
+        const double excess_k = s.radius_of(k) - s.params.r, radius = o_.clearance_radius + excess_i + excess_k;
+        if (d2 > radius * radius) return;
+        const Vec<D> diff = x_i - row<D>(agent_position(s, in.state, k), 0);
+        const double d = diff.norm();
+        const bool moving = k < n && !in.state.arrived[k];
+        offer({d - excess_k, k, d > 0.0 ? Vec<D>(-diff / d) : Vec<D>(Vec<D>::Zero()),
+               (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s, i, k))});
+      });
+    const std::uint32_t skip_part = skip == BarrierNeighbor::kObstacle ? in.neighborhood.obstacle[i].part
+                                                                       : std::numeric_limits<std::uint32_t>::max();
+    const double floor = clearance_floor(s, i, BarrierNeighbor::kObstacle);
+    in.obstacles.for_each_near(x_i.data(), o_.clearance_radius + excess_i - s.params.r, [&](const ObstacleContact& oc) {
+      if (oc.part == skip_part) return;
+      offer({oc.distance + s.params.r, n + s.M() + oc.part, -Vec<D>(row<D>(oc.normal, 0)),
+             o_.kappa * (oc.distance - floor)});
+    });
+    for (int q = 0; q < c; ++q) {
+      a[q] = best[q].row;
+      rhs[q] = best[q].rhs;
+    }
+    return c;
+  }
+
   // levels: 0 {rate, safety, clearance}, 1 {safety, clearance}, 2 {clearance}, 3 {clearance
   // with the nearest's velocity ignored at half responsibility: v_i = 0 always meets it}.
   // Clearance = the exact row against the nearest plus the crowd rows. A detouring agent
@@ -208,7 +274,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
                     const Vec<D>& v_j, std::span<double> v, ControlStats& stats) const {
     const std::size_t n = in.scenario.N();
     const double floor = clearance_floor(in.scenario, i, j);
-    const Vec<D> x_j = row<D>(agent_position(in.scenario, in.state, j), 0);
+    const Vec<D> x_j = neighbor_position<D>(in, i, j);
     const Rows<D> r = rows_of<D>(in, memory[i], i, j, x_j);
     if (r.b.e2 == 0.0) {
       row<D>(v.data(), i).setZero();
@@ -335,7 +401,18 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // rows up to a relative 1e-9, and this margin keeps a pair pressed against it from creeping
   // below it by that.
   static double clearance_floor(const Scenario& s, std::size_t i, std::size_t j) {
-    return s.safety_distance(i, j) * (1.0 + 1e-6);
+    return pair_safety(s, i, j) * (1.0 + 1e-6);
+  }
+
+  // the safety distance of i to its neighbour j, an agent or (kObstacle) its nearest obstacle point
+  static double pair_safety(const Scenario& s, std::size_t i, std::size_t j) {
+    return j == BarrierNeighbor::kObstacle ? s.obstacle_clearance(i) : s.safety_distance(i, j);
+  }
+
+  template <int D>
+  static Vec<D> neighbor_position(const ControlInput& in, std::size_t i, std::size_t j) {
+    return j == BarrierNeighbor::kObstacle ? Vec<D>(row<D>(in.neighborhood.obstacle[i].point, 0))
+                                           : Vec<D>(row<D>(agent_position(in.scenario, in.state, j), 0));
   }
 
   static void count_level(int level, bool detour, ControlStats& stats) {
@@ -353,7 +430,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const double t = in.state.t;
     for (std::size_t i = 0; i < s.N(); ++i) {
       Memory& m = memory[i];
-      const double err = (row<D>(in.state.x.data(), i) - row<D>(s.goal.data(), i)).norm();
+      const double err = (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm();
       if (in.state.arrived[i]) {
         if (m.detoured) {
           ++stats.deadlocks_resolved;
@@ -361,9 +438,10 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         }
         continue;
       }
-      if (std::isnan(m.check_time)) {
+      if (std::isnan(m.check_time) || m.check_leg != in.state.leg[i]) {  // distances to another target
         m.check_time = t;
         m.check_error = err;
+        m.check_leg = in.state.leg[i];
         continue;
       }
       m.detour_left = std::max(0.0, m.detour_until - t);

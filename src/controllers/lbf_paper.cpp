@@ -34,6 +34,7 @@ struct LbfPaperWorkspace final : ControllerWorkspaceOf<LbfPaperWorkspace> {
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
   std::vector<std::size_t> order_stack;
+  std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
 };
 
 class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
@@ -55,11 +56,10 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
     ThreadStats& thread_stats_ = w.thread_stats;
     thread_stats_.reset();
     parallel_for(n, [&](std::size_t i) {
-      const std::size_t j = in.neighborhood.nearest[i];
-      const Vec<D> x_j = row<D>(agent_position(s, in.state, j), 0);
-      const Vec<D> v_j = j < n ? Vec<D>(row<D>(in.state.v.data(), j)) : Vec<D>::Zero();
-      const BarrierTerms<D> b =
-          barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(s.goal.data(), i), x_j, s.safety_distance(i, j), p.eps);
+      const BarrierNeighbor nb = barrier_neighbor(s, in.state, in.neighborhood, i);
+      const Vec<D> v_j = nb.j < n ? Vec<D>(row<D>(in.state.v.data(), nb.j)) : Vec<D>::Zero();
+      const BarrierTerms<D> b = barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i),
+                                                 row<D>(nb.position, 0), nb.safety_distance, p.eps);
       row<D>(v.data(), i) = velocity<D>(p, b, v_j, thread_stats_.mine());
     });
     thread_stats_.sum_into(stats);
@@ -69,8 +69,13 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
 
   template <int D>
   BarrierTerms<D> terms(const ControlInput& in, std::size_t i, std::size_t j) const {
+    if (j == BarrierNeighbor::kObstacle) {  // its nearest obstacle point
+      const BarrierNeighbor nb = barrier_neighbor(in.scenario, in.state, in.neighborhood, i);
+      return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i), row<D>(nb.position, 0),
+                              nb.safety_distance, in.scenario.params.eps);
+    }
     const Vec<D> x_j = row<D>(agent_position(in.scenario, in.state, j), 0);
-    return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.scenario.goal.data(), i), x_j,
+    return barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i), x_j,
                             in.scenario.safety_distance(i, j), in.scenario.params.eps);
   }
 
@@ -80,7 +85,13 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
                         ControlStats& stats) const {
     const std::size_t n = in.scenario.N();
     const Params& p = in.scenario.params;
-    neighbor_order(n, in.neighborhood.nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
+    const std::vector<std::size_t>* nearest = &in.neighborhood.nearest;
+    if (!in.neighborhood.obstacle.empty()) {
+      w.barrier_nearest.resize(n);
+      for (std::size_t i = 0; i < n; ++i) w.barrier_nearest[i] = barrier_neighbor(in.scenario, in.state, in.neighborhood, i).j;
+      nearest = &w.barrier_nearest;
+    }
+    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
     for (std::size_t k = 0; k < n * D; ++k) v[k] = 0.0;  // arrived agents
     for (const NeighborTask& t : w.tasks) {
       const BarrierTerms<D> bi = terms<D>(in, t.i, t.j);

@@ -175,7 +175,7 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       }
 
       // stage: preferred velocity, towards the goal, never past it within one step
-      const Vec<D> to_goal = Vec<D>(row<D>(s.goal.data(), i)) - x_i;
+      const Vec<D> to_goal = Vec<D>(row<D>(in.state.target.data(), i)) - x_i;
       const double dist = to_goal.norm();
       // the preferred speed: the option, or (by default) the agent's limit
       const double pref = o_.pref_given ? std::min(o_.pref_speed, max_speed) : max_speed;

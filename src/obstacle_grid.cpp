@@ -1,0 +1,117 @@
+// ObstacleMap's static grid (include/ftnav/obstacles.hpp): each part is listed in every cell
+// it comes within half a cell's diagonal of the cell's centre (so in every cell it meets), a
+// polygon's area in every cell of its bounding box; a query lists the parts of the cells that
+// meet its box.
+#include <algorithm>
+#include <cmath>
+
+#include "ftnav/obstacles.hpp"
+
+namespace ftnav {
+
+void ObstacleMap::bin_parts() {
+  const std::size_t np = parts_.size();
+  if (np == 0) return;
+  // the bounding box of every part
+  double lo[3], hi[3];
+  for (int k = 0; k < dim_; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+  }
+  auto part_box = [&](const Part& p, double* plo, double* phi) {
+    for (int k = 0; k < dim_; ++k) {
+      if (p.kind == Part::kBall) {
+        plo[k] = p.a[k] - p.radius;
+        phi[k] = p.a[k] + p.radius;
+      } else {
+        plo[k] = std::min(p.a[k], p.b[k]);
+        phi[k] = std::max(p.a[k], p.b[k]);
+      }
+    }
+  };
+  double volume_per_part = 1.0;
+  for (const Part& p : parts_) {
+    double plo[3], phi[3];
+    part_box(p, plo, phi);
+    for (int k = 0; k < dim_; ++k) {
+      lo[k] = std::min(lo[k], plo[k]);
+      hi[k] = std::max(hi[k], phi[k]);
+    }
+  }
+  // about one part per cell over the box, at most 2^22 cells
+  double volume = 1.0;
+  for (int k = 0; k < dim_; ++k) volume *= std::max(hi[k] - lo[k], 1e-9);
+  volume_per_part = volume / static_cast<double>(np);
+  h_ = std::max(std::pow(volume_per_part, 1.0 / dim_), 1e-6);
+  for (;;) {
+    double cells = 1.0;
+    for (int k = 0; k < dim_; ++k) cells *= std::floor((hi[k] - lo[k]) / h_) + 1.0;
+    if (cells <= double(1 << 22)) break;
+    h_ *= 2.0;
+  }
+  std::size_t total = 1;
+  for (int k = 0; k < 3; ++k) {
+    lo_[k] = k < dim_ ? lo[k] : 0.0;
+    cells_[k] = k < dim_ ? static_cast<std::int64_t>(std::floor((hi[k] - lo[k]) / h_)) + 1 : 1;
+    total *= static_cast<std::size_t>(cells_[k]);
+  }
+  // two passes over each part's cells: count, then fill (a counting sort by cell)
+  const double half_diagonal = 0.5 * h_ * std::sqrt(static_cast<double>(dim_)) * (1.0 + 1e-9);
+  auto each_cell = [&](std::uint32_t part, auto&& f) {
+    const Part& p = parts_[part];
+    double plo[3], phi[3];
+    part_box(p, plo, phi);
+    std::int64_t c0[3] = {0, 0, 0}, c1[3] = {0, 0, 0};
+    for (int k = 0; k < dim_; ++k) {
+      c0[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((plo[k] - lo_[k]) / h_)), 0, cells_[k] - 1);
+      c1[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((phi[k] - lo_[k]) / h_)), 0, cells_[k] - 1);
+    }
+    std::int64_t c[3];
+    for (c[2] = c0[2]; c[2] <= c1[2]; ++c[2])
+      for (c[1] = c0[1]; c[1] <= c1[1]; ++c[1])
+        for (c[0] = c0[0]; c[0] <= c1[0]; ++c[0]) {
+          if (p.kind != Part::kArea && p.kind != Part::kBox) {
+            double centre[3] = {0, 0, 0};
+            for (int k = 0; k < dim_; ++k) centre[k] = lo_[k] + (static_cast<double>(c[k]) + 0.5) * h_;
+            if (unsigned_distance(part, centre) > half_diagonal) continue;
+          }
+          f(static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0] + c[0]));
+        }
+  };
+  cell_start_.assign(total + 1, 0);
+  for (std::uint32_t q = 0; q < np; ++q) each_cell(q, [&](std::size_t cell) { ++cell_start_[cell + 1]; });
+  for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
+  cell_parts_.resize(cell_start_[total]);
+  std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::uint32_t q = 0; q < np; ++q) each_cell(q, [&](std::size_t cell) { cell_parts_[fill[cell]++] = q; });
+}
+
+void ObstacleMap::candidates(const double* lo, const double* hi, std::vector<std::uint32_t>& out) const {
+  out.clear();
+  if (cells_[0] > 0) {
+    std::int64_t c0[3] = {0, 0, 0}, c1[3] = {0, 0, 0};
+    bool meets = true;
+    for (int k = 0; k < dim_; ++k) {
+      const double a = std::floor((lo[k] - lo_[k]) / h_), b = std::floor((hi[k] - lo_[k]) / h_);
+      if (!(b >= 0.0) || !(a < static_cast<double>(cells_[k]))) meets = false;  // also NaN
+      c0[k] = a > 0.0 ? static_cast<std::int64_t>(a) : 0;
+      c1[k] = b < static_cast<double>(cells_[k] - 1) ? static_cast<std::int64_t>(b) : cells_[k] - 1;
+    }
+    std::int64_t c[3];
+    if (meets)
+      for (c[2] = c0[2]; c[2] <= c1[2]; ++c[2])
+        for (c[1] = c0[1]; c[1] <= c1[1]; ++c[1]) {
+          const std::size_t row = static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0]);
+          const std::uint32_t s0 = cell_start_[row + static_cast<std::size_t>(c0[0])];
+          const std::uint32_t s1 = cell_start_[row + static_cast<std::size_t>(c1[0]) + 1];
+          out.insert(out.end(), cell_parts_.begin() + s0, cell_parts_.begin() + s1);
+        }
+    if (out.size() > 1) {
+      std::sort(out.begin(), out.end());
+      out.erase(std::unique(out.begin(), out.end()), out.end());
+    }
+  }
+  out.insert(out.end(), walls_.begin(), walls_.end());  // the walls are the last parts
+}
+
+}  // namespace ftnav

@@ -1,0 +1,21 @@
+// Private to the library: routes round obstacles (docs/scenario-format.md, "routing").
+//
+// routing "none": each agent steers through its waypoints, then to its goal. routing
+// "visibility": each leg (start -> waypoint -> ... -> goal) becomes the shortest path on the
+// visibility graph of the obstacles inflated by the agent's obstacle clearance r_i + m: its
+// nodes circumscribe the inflated shapes (each convex corner of a polygon, box or segment end
+// by the polygon round its arc of radius (1 + 1e-3) (r_i + m), each circle by 16 points), and
+// two nodes see each other where the straight segment between them keeps the clearance from
+// every part (ObstacleMap::closest_on_motion, exact). 2D; a 3D scenario routes round boxes and
+// spheres by the same graph of their circumscribing corners.
+#pragma once
+
+#include "ftnav/scenario.hpp"
+
+namespace ftnav {
+
+/// Sets s.route and s.route_start from the waypoints and s.routing. Throws InputError naming
+/// the agent when a leg has no path.
+void plan_routes(Scenario& s);
+
+}  // namespace ftnav
