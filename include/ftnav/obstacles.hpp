@@ -63,6 +63,16 @@ class ObstacleMap {
   /// the workspace box.
   static constexpr std::uint32_t kWall = std::numeric_limits<std::uint32_t>::max();
   std::uint32_t part_obstacle(std::uint32_t part) const { return parts_[part].obstacle; }
+  /// A polygon's edge: the index e of its first vertex in the polygon's counter-clockwise
+  /// order (the vertices as given when their signed area is positive, else given vertex
+  /// V - 1 - e), the edge running from vertex e to vertex (e + 1) mod V. A segment: 0. Other
+  /// parts: 0.
+  std::uint32_t part_edge(std::uint32_t part) const {
+    const Part& p = parts_[part];
+    return p.kind == Part::kSegment && p.polygon != kNone ? part - polygons_[p.polygon].first_part : 0;
+  }
+  /// The part is a segment (a polygon's edge or a segment obstacle): its ends.
+  bool part_is_segment(std::uint32_t part) const { return parts_[part].kind == Part::kSegment; }
 
   /// Calls f(const ObstacleContact&) for every part whose nearest point to x is within
   /// `radius` of it (distance <= radius), each part once, in increasing part order. A part of a
