@@ -111,6 +111,14 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
         u += o_.k_rep * (1.0 / rho - 1.0 / o_.rho0) / (rho * rho) / d * dx;
       }
 
+      // and from every obstacle part with clearance below rho0 (a static point of radius 0:
+      // the clearance is its distance less the obstacle clearance), along its outward normal
+      const double c_i = s.obstacle_clearance(i);
+      in.obstacles.for_each_near(x_i.data(), c_i + o_.rho0, [&](const ObstacleContact& c) {
+        const double rho = std::max(c.distance - c_i, o_.rho_floor);
+        if (rho < o_.rho0) u += o_.k_rep * (1.0 / rho - 1.0 / o_.rho0) / (rho * rho) * Vec<D>(row<D>(c.normal, 0));
+      });
+
       const double speed = u.norm();
       if (speed > max_speed) u *= max_speed / speed;
       out = u;

@@ -183,6 +183,7 @@ struct Memory {
   bool detoured = false;      ///< detected and not yet resolved
   double detour_angle = 0.0;  ///< [deg] turn of the current detour, (0, 180)
   std::uint64_t detours = 0;  ///< detours of this agent so far
+  std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
 };
 
 /// cbf-qp's memory between steps (deadlock windows) and its scratch.
@@ -191,6 +192,7 @@ struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
   std::vector<Memory> memory;  ///< (N) deadlock bookkeeping
   struct Scratch {
     std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
+    std::vector<ObstacleContact> contacts;  ///< obstacle parts within its sensing radius
     std::vector<double> A;                ///< constraint rows, column-major (m x D)
     std::vector<double> b;                ///< bounds (m)
     SmallQp qp, qp_limited;               ///< the certificate's QP, and with the speed limit
@@ -266,14 +268,29 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         if (j != i) neighbours_.push_back(j);
       });
       std::sort(neighbours_.begin(), neighbours_.end());
-      const Eigen::Index m = static_cast<Eigen::Index>(neighbours_.size());
+      // and one per obstacle part within the sensing radius (a static point of radius 0), in
+      // part order
+      sc.contacts.clear();
+      in.obstacles.for_each_near(x_i.data(), o_.sensing_radius + excess_i - p.r,
+                                 [&](const ObstacleContact& c) { sc.contacts.push_back(c); });
+      const Eigen::Index ma = static_cast<Eigen::Index>(neighbours_.size());
+      const Eigen::Index m = ma + static_cast<Eigen::Index>(sc.contacts.size());
       const Eigen::Index mp = static_cast<Eigen::Index>(poly.normals.size());
       // rows in the thread's buffers (their capacity kept: no allocation once warm)
       sc.A.resize(static_cast<std::size_t>((m + mp) * D));
       sc.b.resize(static_cast<std::size_t>(m + mp));
       Eigen::Map<Eigen::MatrixXd> A_(sc.A.data(), m + mp, D);
       Eigen::Map<Eigen::VectorXd> b_(sc.b.data(), m + mp);
-      for (Eigen::Index k = 0; k < m; ++k) {
+      // obstacle part: h = s d^2 - c^2 with d its signed distance (s its sign), c the obstacle
+      // clearance, dh/dt = 2 d n . u:  -2 d n^T u <= beta(h), all of it i's (rho = 1)
+      const double c_i = s.obstacle_clearance(i);
+      for (Eigen::Index k = ma; k < m; ++k) {
+        const ObstacleContact& c = sc.contacts[static_cast<std::size_t>(k - ma)];
+        const double h = (c.distance < 0.0 ? -1.0 : 1.0) * c.distance * c.distance - c_i * c_i;
+        A_.row(k) = -2.0 * c.distance * Vec<D>(row<D>(c.normal, 0)).transpose();
+        b_[k] = beta(h, p.dt);
+      }
+      for (Eigen::Index k = 0; k < ma; ++k) {
         const std::size_t j = neighbours_[static_cast<std::size_t>(k)];
         const Vec<D> dx = x_i - row<D>(agent_position(s, in.state, j), 0);
         const double sd = s.safety_distance(i, j);  // the pair's safety distance, d_c for radius r
@@ -328,9 +345,10 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         m.detoured = false;
         continue;
       }
-      if (std::isnan(m.check_time)) {
+      if (std::isnan(m.check_time) || m.check_leg != in.state.leg[i]) {  // distances to another target
         m.check_time = t;
         m.check_error = err;
+        m.check_leg = in.state.leg[i];
         continue;
       }
       if (t - m.check_time < W * (1.0 - 1e-9)) continue;
