@@ -41,6 +41,7 @@ add_library(ftnav_core
   suite.cpp
   summary.cpp
   verify.cpp
+  verify_world.cpp
   world_io.cpp
   ${FTNAV_CONTROLLER_SOURCES}
   ${FTNAV_SOLVER_SOURCES}

@@ -14,6 +14,7 @@
 #include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
 #include "ftnav/scenario_io.hpp"
+#include "verify_world.hpp"
 
 namespace ftnav {
 
@@ -106,6 +107,10 @@ void check(const Scenario& s, const Frames& f, std::size_t worst, VerifyReport& 
   const std::size_t n = s.N(), m = s.M(), frames = f.t.size();
   const Params& p = s.params;
   const bool brute = n * (n + m) <= 4'000'000;
+  const bool world = verify_world::has_obstacles(s);
+  r.obstacles = world;
+  r.min_obstacle_clearance = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < n; ++i) r.routed_agents += s.route_length(i) > 0 ? 1 : 0;
   // agents of unequal radii: the pair of least clearance may be another than the nearest, and
   // lies within the nearest's distance + spread (the largest radius less the smallest)
   const double spread = s.radius_spread();
@@ -154,15 +159,35 @@ void check(const Scenario& s, const Frames& f, std::size_t worst, VerifyReport& 
           grid.for_each_within(x_i.data(), best + spread, [&](std::size_t j, double d2) { consider(j, std::sqrt(d2)); });
         }
       }
+      // obstacles: the nearest point of any (brute force, verify_world.hpp); it is the barrier's
+      // neighbour where it leaves less clearance than the nearest agent (as in the simulation)
+      Vec<D> x_j = position(x, best_j);
+      double sd_j = s.safety_distance(i, best_j);
+      if (world) {
+        const verify_world::Nearest ob = verify_world::nearest_obstacle(s, x_i.data());
+        const double oc = ob.distance - s.obstacle_clearance(i);
+        if (oc < r.min_obstacle_clearance) {
+          r.min_obstacle_clearance = oc;
+          r.closest_obstacle = {f.t[k], i, ob.obstacle, ob.distance, false};
+        }
+        if (oc < best - sd_j) {
+          nearest[i] = n + m + ob.obstacle;  // for the switch test: an obstacle is a neighbour too
+          x_j = Vec<D>(row<D>(ob.point, 0));
+          sd_j = s.obstacle_clearance(i);
+        }
+        clearance = std::min(clearance, oc);
+      }
       r.min_clearance = std::min(r.min_clearance, clearance);
       if (best < r.min_distance) {
         r.min_distance = best;
         r.closest = {f.t[k], i, best_j, best, false};
       }
       below |= clearance < 0.0;
-      const BarrierTerms<D> b = barrier_terms<D>(x_i, row<D>(s.goal.data(), i), position(x, best_j),
-                                                 s.safety_distance(i, best_j), p.eps);
+      const BarrierTerms<D> b = barrier_terms<D>(x_i, row<D>(s.goal.data(), i), x_j, sd_j, p.eps);
       B[i] = b.B;
+      // an agent with route points steers on B towards a target that changes between frames:
+      // its B is not checked
+      if (s.route_length(i) > 0) continue;
       if (r.has_barrier) {
         const double rec = f.B[k * n + i];
         const double mis = std::abs(rec - b.B) / std::max(std::abs(b.B), 1e-300);
@@ -216,7 +241,9 @@ std::string num(double x) {
 std::string who(const VerifyReport& r, const VerifyFinding& f) {
   std::ostringstream o;
   o << "t = " << num(f.t) << " s, agent " << f.agent << ", nearest "
-    << (f.other < r.agents ? "agent " + std::to_string(f.other) : "static " + std::to_string(f.other - r.agents));
+    << (f.other < r.agents                ? "agent " + std::to_string(f.other)
+        : f.other < r.agents + r.statics ? "static " + std::to_string(f.other - r.agents)
+                                          : "an obstacle");
   if (f.switched) o << " (switched)";
   return o.str();
 }
@@ -240,6 +267,7 @@ VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
     if (sum.contains("controller") && sum["controller"].is_string()) r.controller = sum["controller"].get<std::string>();
   }
   r.agents = s.N();
+  r.statics = s.M();
   r.d_c = s.params.d_c;
   r.own_radii = !s.default_radii();
   r.k1 = s.params.k1;
@@ -254,7 +282,12 @@ std::string format_report(const VerifyReport& r) {
   std::ostringstream o;
   o << r.scenario << " / " << r.controller << ": " << r.agents << " agents, " << r.frames << " recorded frames\n";
   o << (r.frames_below_d_c == 0 ? "PASS" : "FAIL") << "  distance: min " << num(r.min_distance) << " m (d_c "
-    << num(r.d_c) << ") at " << who(r, r.closest) << "; " << r.frames_below_d_c << " frames below d_c";
+    << num(r.d_c) << ") at " << who(r, r.closest) << "; " << r.frames_below_d_c
+    << (r.obstacles ? " frames below d_c or an obstacle clearance" : " frames below d_c");
+  if (r.obstacles)
+    o << "; obstacles: min clearance " << num(r.min_obstacle_clearance) << " m (distance "
+      << num(r.closest_obstacle.value) << " m) at t = " << num(r.closest_obstacle.t) << " s, agent "
+      << r.closest_obstacle.agent;
   // agents of their own radii: the safety distance is the pair's
   if (r.own_radii) o << " (each pair's own safety distance: min clearance " << num(r.min_clearance) << " m)";
   o << "\n";
@@ -262,6 +295,9 @@ std::string format_report(const VerifyReport& r) {
     o << "----  barrier: the controller records no B; B checks skipped\n";
     return o.str();
   }
+  if (r.routed_agents > 0)
+    o << "----  barrier: " << r.routed_agents << " agents steer through route points (their target changes between "
+      << "frames): their B is not checked\n";
   o << (r.max_b_mismatch <= 1e-9 ? "PASS" : "FAIL") << "  recorded B against B recomputed from the positions: max relative "
     << "difference " << num(r.max_b_mismatch);
   if (r.max_b_mismatch > 0.0) o << " at " << who(r, r.worst_b_mismatch);

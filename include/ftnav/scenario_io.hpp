@@ -21,6 +21,8 @@ Scenario scenario_from_json(const nlohmann::json& doc, const std::string& source
 /// The fully resolved document: explicit agents, every static agent (fence included), no
 /// generator, every parameter.
 nlohmann::ordered_json to_json(const Scenario& scenario);
+/// One obstacle as scenario documents give it ({"polygon": [...]}, ...), its label if any.
+nlohmann::ordered_json to_json(const Obstacle& obstacle, int dimension);
 
 /// Parses JSON text; a syntax error is an InputError naming the line and column.
 nlohmann::json parse_json(const std::string& text, const std::string& source);

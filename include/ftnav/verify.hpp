@@ -48,7 +48,13 @@ struct VerifyReport {
   double min_clearance = 0.0;     ///< [m] min over frames and pairs of distance - the pair's safety distance
   bool own_radii = false;         ///< some agent has a radius other than r (safety distances per pair)
   VerifyFinding closest;          ///< value = the distance
-  std::size_t frames_below_d_c = 0;
+  std::size_t frames_below_d_c = 0;     ///< frames with a pair (or an agent and an obstacle) too close
+  bool obstacles = false;               ///< the world has obstacles or walls
+  double min_obstacle_clearance = 0.0;  ///< [m] min over frames and agents of the distance to the
+                                        ///< nearest obstacle point less the obstacle clearance
+  VerifyFinding closest_obstacle;       ///< other = the obstacle, value = its distance [m]
+  std::size_t statics = 0;              ///< static agents
+  std::size_t routed_agents = 0;        ///< agents with route points (their B is not checked)
 
   std::size_t intervals = 0;            ///< agent-intervals checked (agent not at its goal)
   std::size_t increases = 0;            ///< of those, where B grew
