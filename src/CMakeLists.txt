@@ -22,6 +22,7 @@ file(GLOB FTNAV_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sol
 
 add_library(ftnav_core
   builtin.cpp
+  builtin_world.cpp
   controller_registry.cpp
   error.cpp
   fence.cpp

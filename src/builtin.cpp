@@ -1,5 +1,6 @@
 #include "ftnav/builtin.hpp"
 
+#include "builtin_world.hpp"
 #include "embedded.hpp"
 
 #include <cmath>
@@ -66,6 +67,14 @@ std::vector<BuiltinInfo> builtin_scenarios() {
   out.push_back({"circle-N", "N agents on a circle, each to its antipode (paper parameters)"});
   out.push_back({"random-N", "N random starts and goals in the disk, seed 1 (paper parameters)"});
   out.push_back({"random-N-SEED", "the same with the given seed"});
+  out.push_back({"rvo2-blocks", "RVO2's Blocks: four groups of 25 cross four square blocks (its parameters)"});
+  out.push_back({"rvo2-roadmap", "RVO2's Roadmap: the same with routes on the visibility graph"});
+  out.push_back({"doorway-N", "two groups of N/2 swap sides through an 8 m door in a wall"});
+  out.push_back({"corridor-N", "two opposing streams of N/2 in a 10 m wide corridor"});
+  out.push_back({"pillars-N", "N agents of radii 0.3-1.5 m among N/5 random circular pillars, seed 1"});
+  out.push_back({"pillars-N-SEED", "the same with the given seed"});
+  out.push_back({"boxes-N", "3D: N agents of radii 0.3-1.5 m among N/5 random boxes, seed 1"});
+  out.push_back({"boxes-N-SEED", "the same with the given seed"});
   return out;
 }
 
@@ -74,7 +83,18 @@ std::optional<json> builtin_document(const std::string& name) {
     if (name == e.name) return json::parse(e.json);
   static const std::regex circle(R"(circle-([1-9][0-9]{0,8}))");
   static const std::regex random(R"(random-([1-9][0-9]{0,8})(?:-([0-9]{1,18}))?)");
+  static const std::regex world(R"((doorway|corridor)-([1-9][0-9]{0,5}))");
+  static const std::regex field(R"((pillars|boxes)-([1-9][0-9]{0,5})(?:-([0-9]{1,18}))?)");
   std::smatch m;
+  if (name == "rvo2-blocks" || name == "rvo2-roadmap") return world_document(name, 100, 1);
+  if (std::regex_match(name, m, world)) return world_document(m[1], std::stol(m[2]), 1);
+  if (std::regex_match(name, m, field)) {
+    std::optional<json> doc = world_document(m[1], std::stol(m[2]), m[3].matched ? std::stol(m[3]) : 1);
+    if (doc && doc->is_null())
+      throw InputError(name, "", "no room found for every start and goal among the obstacles (try fewer agents)");
+    if (doc && !m[3].matched) (*doc)["name"] = name;
+    return doc;
+  }
   if (std::regex_match(name, m, circle)) return circle_family(std::stol(m[1]));
   if (std::regex_match(name, m, random)) {
     json doc = random_family(std::stol(m[1]), m[2].matched ? std::stol(m[2]) : 1);

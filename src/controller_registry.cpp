@@ -145,7 +145,7 @@ bool OptionReader::boolean(const std::string& key, bool fallback) const {
 }
 
 void OptionReader::fail(const std::string& key, const std::string& problem) const {
-  throw InputError(source_, "options." + key, problem);
+  throw InputError(source_, path_ + "." + key, problem);
 }
 
 const std::vector<ControllerInfo>& controllers() { return table(); }
@@ -156,13 +156,29 @@ void register_controller(ControllerInfo info) {
   table().push_back(std::move(info));
 }
 
+const nlohmann::json& options_for(const Scenario& scenario, const std::string& name, std::string& path) {
+  static const nlohmann::json none = nlohmann::json::object();
+  const nlohmann::json& o = scenario.options;
+  path = "options";
+  if (!o.is_object() || o.empty()) return o;
+  for (const auto& [key, value] : o.items()) {
+    const bool controller = std::any_of(table().begin(), table().end(), [&](const ControllerInfo& c) { return c.name == key; });
+    if (!controller || !value.is_object()) return o;  // flat: the options of the scenario's controller
+  }
+  if (!o.contains(name)) return none;
+  path = "options." + name;
+  return o[name];
+}
+
 std::unique_ptr<Controller> make_controller(const std::string& name, const Scenario& scenario,
                                             const std::string& source) {
   std::vector<std::string> names;
   for (const ControllerInfo& c : table()) {
     names.push_back(c.name);
     if (name != c.name) continue;
-    const OptionReader reader(scenario, c.options, source);
+    std::string path;
+    const nlohmann::json& options = options_for(scenario, name, path);
+    const OptionReader reader(scenario, c.options, source, options, path);
     reader.check_all(name);
     return c.make(scenario, reader);
   }

@@ -303,11 +303,22 @@ Summary summarize(const Model& model, const State& st) {
       const double e = st.x[i * dim + k] - sc.goal[i * dim + k];
       e2 += e * e;
     }
-    double e0 = 0.0;  // the distance from start to goal
-    for (std::size_t k = 0; k < dim; ++k) e0 += (sc.start[i * dim + k] - sc.goal[i * dim + k]) * (sc.start[i * dim + k] - sc.goal[i * dim + k]);
+    // the distance from start to goal, through its route points if it has any
+    const std::size_t legs = sc.route_length(i);
+    std::vector<double> route(legs > 0 ? sc.route_point(i, 0) : nullptr,
+                              legs > 0 ? sc.route_point(i, 0) + legs * dim : nullptr);
+    double e0 = 0.0;
+    const double* from = &sc.start[i * dim];
+    for (std::size_t q = 0; q <= legs; ++q) {
+      const double* to = q < legs ? sc.route_point(i, q) : &sc.goal[i * dim];
+      double l2 = 0.0;
+      for (std::size_t k = 0; k < dim; ++k) l2 += (from[k] - to[k]) * (from[k] - to[k]);
+      e0 += std::sqrt(l2);
+      from = to;
+    }
     const Params& p = sc.params;
     s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i),
-                           settling_time(std::sqrt(e0), p.k1, p.alpha, sc.speed_limit(i, 0.0))});
+                           settling_time(e0, p.k1, p.alpha, sc.speed_limit(i, 0.0)), std::move(route)});
   }
   s.arrival_over_bound = arrival_over_bound(s.per_agent);
   return s;

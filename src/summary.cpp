@@ -23,6 +23,13 @@ json to_json(const Summary& s) {
                          {"final_error", a.final_error},
                          {"radius", a.radius},
                          {"settling_bound", a.settling_bound}});
+    if (!a.route.empty()) {
+      const std::size_t dim = static_cast<std::size_t>(s.dimension);
+      json r = json::array();
+      for (std::size_t q = 0; q < a.route.size(); q += dim)
+        r.push_back(std::vector<double>(a.route.begin() + static_cast<long>(q), a.route.begin() + static_cast<long>(q + dim)));
+      per_agent.back()["route"] = r;
+    }
   }
   json out = {
       {"scenario", s.scenario},

@@ -56,8 +56,13 @@ struct OptionSpec {
 /// factory runs, so a factory only reads (and checks what depends on the scenario, by fail()).
 class OptionReader {
  public:
+  /// Reads `options` (the scenario's, or its block for one controller: options_for) named
+  /// `path` in messages ("options" or "options.orca").
+  OptionReader(const Scenario& scenario, const std::vector<OptionSpec>& specs, std::string source,
+               const nlohmann::json& options, std::string path = "options")
+      : scenario_(scenario), options_(options), specs_(specs), source_(std::move(source)), path_(std::move(path)) {}
   OptionReader(const Scenario& scenario, const std::vector<OptionSpec>& specs, std::string source)
-      : scenario_(scenario), options_(scenario.options), specs_(specs), source_(std::move(source)) {}
+      : OptionReader(scenario, specs, std::move(source), scenario.options) {}
   bool has(const std::string& key) const { return options_.contains(key); }
   double number(const std::string& key, double fallback) const;
   std::string choice(const std::string& key) const;  ///< the spec's first choice if not given
@@ -72,7 +77,15 @@ class OptionReader {
   const nlohmann::json& options_;
   const std::vector<OptionSpec>& specs_;
   std::string source_;
+  std::string path_;
 };
+
+/// The options a scenario gives controller `name`: a scenario's options are either one flat
+/// object (for the controller it runs) or, where every key is a controller's name, one block
+/// per controller ({"orca": {...}, "lbf": {...}}: a controller without a block takes its
+/// defaults), so that one scenario can give each controller its own. `path` is set to where
+/// they are ("options" or "options.NAME").
+const nlohmann::json& options_for(const Scenario& scenario, const std::string& name, std::string& path);
 
 struct ControllerInfo {
   std::string name;

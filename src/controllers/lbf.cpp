@@ -154,9 +154,18 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
       // the speed the attractive part alone would command, around the neighbour
       const double speed = p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
-      r.v_nom += speed * left_of<D>(r.b.u);
+      const Vec<D> turn = left_of<D>(r.b.u);
+      r.v_nom += speed * (j == BarrierNeighbor::kObstacle ? along_obstacle<D>(r.b, turn) : turn);
     }
     return r;
+  }
+
+  // The detour's direction round an obstacle (i's barrier neighbour is an obstacle point):
+  // along its surface on the side towards the target. left_of(u) alone may turn away from it
+  // and slide the agent along a wall away from where it goes (the doorway's failure).
+  template <int D>
+  static Vec<D> along_obstacle(const BarrierTerms<D>& b, const Vec<D>& turn) {
+    return turn.dot(b.e) > 0.0 ? Vec<D>(-turn) : turn;  // e = x_i - target: -e points to it
   }
 
   // Clearance rows of agent i against the other agents within clearance_radius (the nearest
