@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "ftnav/error.hpp"
+#include "json_reader.hpp"
 
 namespace ftnav {
 
@@ -51,8 +52,11 @@ std::vector<double> graph_nodes(const Scenario& s, double c) {
           // outward normals of the edges a->b and b->d (right of a counter-clockwise edge)
           const double n0 = std::atan2(-sign * (b[0] - a[0]), sign * (b[1] - a[1]));
           double n1 = std::atan2(-sign * (d[0] - b[0]), sign * (d[1] - b[1]));
-          while (n1 < n0) n1 += 2.0 * std::numbers::pi;
-          arc(b, n0, n1);
+          // counter-clockwise the normal turns from n0 to n1 round a convex corner, clockwise
+          // from n1 to n0: the arc is the exterior angle either way
+          double lo = sign > 0.0 ? n0 : n1, hi = sign > 0.0 ? n1 : n0;
+          while (hi < lo) hi += 2.0 * std::numbers::pi;
+          arc(b, lo, hi);
         }
         break;
       }
@@ -207,7 +211,7 @@ void plan_routes(Scenario& s) {
         throw InputError(s.source, "routing",
                          "no path for agent " + std::to_string(i) + (leg + 2 < stops.size() ? " to its waypoint " +
                          std::to_string(leg) : std::string(" to its goal")) +
-                             " that keeps its obstacle clearance of " + std::to_string(c) + " m");
+                             " that keeps its obstacle clearance of " + json_reader::fmt(c) + " m");
       if (leg + 2 < stops.size()) route.insert(route.end(), stops[leg + 1], stops[leg + 1] + dim);
     }
     start[i + 1] = static_cast<std::uint32_t>(route.size() / dim);

@@ -1,7 +1,8 @@
 // Certified steps (include/ftnav/step_check.hpp). closest_approach against dense sampling of
 // the segment p + s w, s in [0, 1], refined by golden-section search; find_step_violation
 // against an all-pairs check of every (kinetic, any) pair on random steps, including agents
-// that stay put, static agents, and pairs that start closer than d_c.
+// that stay put, static agents, and pairs that start closer than d_c; find_obstacle_violation
+// against verify's brute-force obstacle distance on a dense sampling of each motion.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 
 #include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
+#include "ftnav/scenario_io.hpp"
+#include "verify_world.hpp"
 #include "step_check.hpp"
 
 namespace ftnav {
@@ -261,6 +264,56 @@ TEST(FindStepViolation, HandMadeCases) {
   // crossing paths at different times: 0 goes (-4,0)->(0,0), 1 goes (0,4)->(0,2.5) and never
   // comes within 2.5 of agent 0
   EXPECT_FALSE(run({-4, 0, 0, 4}, {0, 0, 0, 2.5}, {}, hit));
+}
+
+// agent i's motion from a to b in the world: the least clearance over 1001 samples, by verify's
+// brute force (src/verify_world.cpp), not the map the check uses
+double sampled_obstacle_clearance(const Scenario& s, std::size_t i, const double* a, const double* b) {
+  double worst = 1e300;
+  for (int q = 0; q <= 1000; ++q) {
+    double x[3] = {0, 0, 0};
+    for (int k = 0; k < s.dimension; ++k) x[k] = a[k] + (b[k] - a[k]) * q / 1000.0;
+    worst = std::min(worst, verify_world::nearest_obstacle(s, x).distance - s.obstacle_clearance(i));
+  }
+  return worst;
+}
+
+TEST(FindObstacleViolation, MatchesDenseSamplingOnRandomSteps) {
+  const Scenario s = scenario_from_json(nlohmann::json::parse(R"({
+    "name": "w", "workspace": {"box": {"min": [-20, -20], "max": [20, 20]}},
+    "obstacles": [{"polygon": [[0, 0], [6, 0], [6, 2], [2, 2], [2, 6], [0, 6]]}, {"segment": [[-10, -10], [-4, -6]]},
+                  {"circle": {"center": [10, -8], "radius": 3}}, {"box": {"min": [-12, 5], "max": [-8, 9]}}],
+    "agents": [{"start": [15, 15], "goal": [-15, -15]}, {"start": [-15, 15], "goal": [15, -15], "radius": 1.4}]
+  })"),
+                                        "test");
+  const ObstacleMap map(s);
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> pos(-19.0, 19.0), step(-3.0, 3.0);
+  StepCheckScratch scratch;
+  int hits = 0, misses = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<double> x(4), y(4);
+    for (int k = 0; k < 4; ++k) x[k] = pos(rng);
+    for (int k = 0; k < 4; ++k) y[k] = x[k] + step(rng);
+    // only starts that keep their clearance: from there a step must keep it too
+    const double c0 = sampled_obstacle_clearance(s, 0, &x[0], &x[0]), c1 = sampled_obstacle_clearance(s, 1, &x[2], &x[2]);
+    if (c0 < 0.0 || c1 < 0.0) continue;
+    const double m0 = sampled_obstacle_clearance(s, 0, &x[0], &y[0]), m1 = sampled_obstacle_clearance(s, 1, &x[2], &y[2]);
+    PairViolation bad;
+    const bool found = find_obstacle_violation(s, map, x, y, bad, scratch);
+    const double worst = std::min(m0, m1);
+    if (worst < -1e-2) {
+      ASSERT_TRUE(found) << "trial " << trial << ": sampled clearance " << worst;
+      EXPECT_TRUE(bad.obstacle);
+      EXPECT_EQ(bad.i, m0 < 0.0 ? 0u : 1u);  // the lowest agent that violates
+      ++hits;
+    } else if (worst > 1e-2) {
+      ASSERT_FALSE(found) << "trial " << trial << ": sampled clearance " << worst;
+      ++misses;
+    }
+  }
+  EXPECT_GT(hits, 100);
+  EXPECT_GT(misses, 100);
 }
 
 }  // namespace
