@@ -7,8 +7,10 @@ writes into RUN_DIR:
     distances.*   inter-agent distances d_ij(t) and min_j d_ij(t), with the line d = d_c
                   (paper Fig. 1, 2); a second panel zooms in near d_c
     snapshots.*   the state at the chosen times: agents as disks of their radii, goals, trails
-                  so far, the fence (paper Fig. 3, 4); 3D runs: x-y and x-z projections
-    view3d.*      3D runs only: a 3D view of the final state with the trails
+                  so far, the fence (paper Fig. 3, 4), and the world: obstacles, a box
+                  workspace's outline, waypoints and routes; 3D runs: x-y and x-z projections
+    view3d.*      3D runs only: a 3D view of the final state with the trails, box and sphere
+                  obstacles and a box workspace as wireframes
     barrier.*     B_i(t) (paper eq. 4) on a log scale (controllers with a barrier only)
     speeds.*      ||v_i(t)||; with more than 40 agents the median, 90 % and max over agents
 
@@ -25,13 +27,16 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
+from matplotlib.collections import EllipseCollection, LineCollection, PatchCollection  # noqa: E402
+from matplotlib.patches import Circle, Polygon, Rectangle  # noqa: E402
 
 from ftnav.rundir import Run, RunError, report_error  # noqa: E402
 
 MAX_FRAMES = 2000      # frames read for the time series
 MAX_TRAILS = 400       # agents drawn with a trail in a snapshot
 MANY_AGENTS = 40       # above this, speeds and B are shown as quantiles over agents
+MAX_LABELS = 200       # obstacles drawn with their labels at most
+OBSTACLE_FACE, OBSTACLE_EDGE = "0.72", "0.35"  # the greys of obstacles
 plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "svg.hashsalt": "ftnav",
                      "svg.fonttype": "none"})
 
@@ -105,6 +110,86 @@ def _disks(ax, centres, radius, **kw):
                                         offsets=centres, offset_transform=ax.transData, **kw))
 
 
+def _obstacle_patch(o, i, j):
+    """The filled shape of an obstacle in the plane (i, j): a polygon, a circle, a box, or in
+    3D the projection of a box or a sphere; None for a segment (a line)."""
+    if o.kind == "polygon":
+        return Polygon(o.points, closed=True)
+    if o.kind in ("circle", "sphere"):
+        return Circle(o.points[0, [i, j]], o.radius)
+    if o.kind == "box":
+        lo, hi = o.points[:, [i, j]]
+        return Rectangle(lo, *(hi - lo))
+    return None
+
+
+def draw_obstacles(ax, run, plane):
+    """Obstacles in the plane: polygons, boxes and circles filled grey, segments as thick
+    lines, labels at their centres; in 3D the projections of boxes and spheres, faint so that
+    agents behind them show through."""
+    i, j = plane
+    patches = [p for p in (_obstacle_patch(o, i, j) for o in run.obstacles) if p is not None]
+    if patches:
+        ax.add_collection(PatchCollection(patches, facecolors=OBSTACLE_FACE,
+                                          edgecolors=OBSTACLE_EDGE, linewidths=0.6, zorder=1,
+                                          alpha=1.0 if run.dim == 2 else 0.35, gid="obstacles"))
+    segments = [o.points for o in run.obstacles if o.kind == "segment"]
+    if segments:
+        ax.add_collection(LineCollection(segments, colors=OBSTACLE_EDGE, lw=2.5, zorder=1,
+                                         capstyle="round", gid="segments"))
+    if len(run.obstacles) <= MAX_LABELS:
+        for o in run.obstacles:
+            if o.label:
+                ax.annotate(o.label, o.points[:, [i, j]].mean(axis=0), fontsize=6, color="0.15",
+                            ha="center", va="center", zorder=5)
+
+
+def draw_workspace(ax, run, plane):
+    """A box workspace as its outline. The disk shows as the panels' limits and the fence;
+    without a workspace there is nothing to draw."""
+    if run.box is None:
+        return
+    lo, hi = run.box[:, list(plane)]
+    ax.add_patch(Rectangle(lo, *(hi - lo), fill=False, edgecolor="0.25", lw=1.0, zorder=1,
+                           gid="workspace"))
+
+
+def draw_routes(ax, run, plane, agents):
+    """The agents' waypoints (small diamonds) and routes (dashed thin lines from the start
+    through the route's points to the goal), each in its agent's colour."""
+    i, j = plane
+    colors = _colors(run.N)
+    routed = [a for a in agents if len(run.routes[a])]
+    if routed:
+        lines = [np.vstack([run.start[a], run.routes[a], run.goal[a]])[:, [i, j]] for a in routed]
+        ax.add_collection(LineCollection(lines, colors=colors[routed], lw=0.7, linestyles="--",
+                                         alpha=0.8, zorder=2, gid="routes"))
+    marked = [a for a in agents if len(run.waypoints[a])]
+    if marked:
+        p = np.concatenate([run.waypoints[a] for a in marked])
+        c = np.repeat(colors[marked], [len(run.waypoints[a]) for a in marked], axis=0)
+        ax.scatter(p[:, i], p[:, j], marker="D", s=10, facecolors="none", edgecolors=c, lw=0.7,
+                   zorder=3, gid="waypoints")
+
+
+def draw_world(ax, run, plane, agents):
+    """The workspace, obstacles and the routes of `agents` in the plane (i, j)."""
+    draw_workspace(ax, run, plane)
+    draw_obstacles(ax, run, plane)
+    draw_routes(ax, run, plane, agents)
+
+
+def limits(run, plane):
+    """The x and y limits of a panel in the plane (i, j) [m]: the disk's square as before; with
+    a box or no workspace what there is to see (Run.bounds) with a margin."""
+    if run.workspace == "disk":
+        lim = _extent(run)
+        return (-lim, lim), (-lim, lim)
+    lo, hi = run.bounds()[:, list(plane)]
+    pad = 0.03 * float(np.max(hi - lo))
+    return (lo[0] - pad, hi[0] + pad), (lo[1] - pad, hi[1] + pad)
+
+
 def _snapshot_axes(ax, run, k, plane, trails):
     """One snapshot panel: state of frame k in the plane (i, j) of coordinates."""
     i, j = plane
@@ -113,6 +198,7 @@ def _snapshot_axes(ax, run, k, plane, trails):
         # a 3D fence projects onto the whole disk: faint, so that agents show through it
         _disks(ax, run.static_position[:, [i, j]], run.static_radius, facecolors="0.6",
                edgecolors="0.4", linewidths=0.3, alpha=1.0 if run.dim == 2 else 0.12)
+    draw_world(ax, run, plane, trails if trails is not None else range(run.N))
     if trails is not None and k > 0:
         seg = run.x[:k + 1][:, trails][:, :, [i, j]].transpose(1, 0, 2)
         ax.add_collection(LineCollection(seg, colors=_colors(run.N)[trails], lw=0.6,
@@ -121,9 +207,9 @@ def _snapshot_axes(ax, run, k, plane, trails):
                c=_colors(run.N), lw=0.8, zorder=3)
     _disks(ax, run.x[k][:, [i, j]], run.radius, facecolors=_colors(run.N), edgecolors="k",
            linewidths=0.6, zorder=4)
-    lim = _extent(run)
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
+    xlim, ylim = limits(run, plane)
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     ax.set_aspect("equal")
     ax.set_xlabel(names[i] + " [m]")
     ax.set_ylabel(names[j] + " [m]")
@@ -152,25 +238,86 @@ def snapshot_frames(run, times):
     return sorted({run.frame_at(t) for t in np.linspace(run.t[0], run.t[-1], 4)})
 
 
-def plot_snapshots(run, times, formats):
-    """Paper Fig. 3, 4: the state at the chosen times (2D; 3D: x-y and x-z projections)."""
+def _snapshot_title(run):
+    sizes = ("radius r = %g m" % run.r if np.all(run.radius == run.r)
+             else "their own radii, %g to %g m" % (run.radius.min(), run.radius.max()))
+    shown = ["agents (disks of %s)" % sizes, "goals (x)", "trails"]
+    if run.M:
+        shown.append("fence")
+    if run.obstacles:
+        shown.append("obstacles (grey)")
+    if any(len(w) for w in run.waypoints):
+        shown.append("waypoints (diamonds)")
+    if any(len(r) for r in run.routes):
+        shown.append("routes (dashed)")
+    return _title(run, ", ".join(shown))
+
+
+def _panel_layout(run, planes):
+    """The size (w, h) of a snapshot panel [inch], and whether the frames go down the figure
+    rather than across: so for a world more than twice as wide as tall (a corridor)."""
+    (x0, x1), (y0, y1) = limits(run, planes[0])
+    wide = (x1 - x0) / (y1 - y0)
+    if wide <= 2:
+        return (3.3, 3.4), False
+    w = min(10.0, 2.0 * wide)
+    return (w, 0.9 + w / wide), True
+
+
+def snapshot_figure(run, times):
+    """The figure of plot_snapshots (not saved)."""
     frames = snapshot_frames(run, times)
     planes = [(0, 1)] if run.dim == 2 else [(0, 1), (0, 2)]
-    rows, cols = len(planes), len(frames)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.3 * cols, 3.4 * rows), squeeze=False)
+    (w, h), down = _panel_layout(run, planes)
+    rows, cols = (len(frames), len(planes)) if down else (len(planes), len(frames))
+    fig, axes = plt.subplots(rows, cols, figsize=(w * cols, h * rows), squeeze=False)
     trails = np.unique(np.linspace(0, run.N - 1, min(run.N, MAX_TRAILS)).astype(int))
     for c, k in enumerate(frames):
         for r, plane in enumerate(planes):
-            _snapshot_axes(axes[r][c], run, k, plane, trails)
-    sizes = ("radius r = %g m" % run.r if np.all(run.radius == run.r)
-             else "their own radii, %g to %g m" % (run.radius.min(), run.radius.max()))
-    fig.suptitle(_title(run, "agents (disks of %s), goals (x), trails, fence" % sizes))
+            _snapshot_axes(axes[c][r] if down else axes[r][c], run, k, plane, trails)
+    fig.suptitle(_snapshot_title(run))
     fig.tight_layout()
-    return _save(fig, run, "snapshots", formats)
+    return fig
 
 
-def plot_view3d(run, formats):
-    """3D runs: the final state with trails in a 3D view."""
+def plot_snapshots(run, times, formats):
+    """Paper Fig. 3, 4: the state at the chosen times (2D; 3D: x-y and x-z projections)."""
+    return _save(snapshot_figure(run, times), run, "snapshots", formats)
+
+
+def _box_edges(lo, hi):
+    """The 12 edges of the box [lo, hi] (3D), as (12 x 2 x 3) segments."""
+    corners = np.array([[(hi if b >> k & 1 else lo)[k] for k in range(3)] for b in range(8)])
+    return np.array([[corners[a], corners[a | 1 << k]] for a in range(8) for k in range(3)
+                     if not a >> k & 1])
+
+
+def _sphere_rings(centre, radius, n=32):
+    """Three great circles of a sphere (x-y, x-z, y-z), as (3 x n+1 x 3) polylines."""
+    u = np.linspace(0, 2 * np.pi, n + 1)
+    c, s, z = np.cos(u), np.sin(u), np.zeros_like(u)
+    return centre + radius * np.array([np.stack(p, axis=1) for p in
+                                       ((c, s, z), (c, z, s), (z, c, s))])
+
+
+def _world3d(ax, run):
+    """Box and sphere obstacles (grey) and a box workspace (dark) as wireframes."""
+    from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+    lines = []
+    for o in run.obstacles:
+        lines += list(_box_edges(*o.points) if o.kind == "box" else
+                      _sphere_rings(o.points[0], o.radius))
+    if lines:
+        ax.add_collection(Line3DCollection(lines, colors=OBSTACLE_EDGE, lw=0.6,
+                                           gid="obstacles"))
+    if run.box is not None:
+        ax.add_collection(Line3DCollection(_box_edges(*run.box), colors="0.25", lw=0.8,
+                                           gid="workspace"))
+
+
+def view3d_figure(run):
+    """The figure of plot_view3d (not saved)."""
     fig = plt.figure(figsize=(6, 6))
     ax = fig.add_subplot(projection="3d")
     k = len(run.t) - 1
@@ -182,13 +329,23 @@ def plot_view3d(run, formats):
     ax.scatter(run.goal[:, 0], run.goal[:, 1], run.goal[:, 2], c=colors, marker="x", s=8)
     if run.M:
         ax.scatter(*run.static_position.T, c="0.6", s=1, alpha=0.3)
-    for set_lim in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
-        set_lim(-run.R, run.R)
+    _world3d(ax, run)
+    lo, hi = run.bounds()
+    for set_lim, a, b in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), lo, hi):
+        set_lim(a, b)
+    if run.workspace != "disk":  # true proportions (the disk keeps matplotlib's 4:4:3)
+        ax.set_box_aspect(hi - lo, zoom=0.9)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
-    ax.set_title(_title(run, "t = %.4g s, trails and goals (x)" % run.t[k]))
-    return _save(fig, run, "view3d", formats)
+    world = ", obstacles (grey)" if run.obstacles else ""
+    ax.set_title(_title(run, "t = %.4g s, trails and goals (x)%s" % (run.t[k], world)))
+    return fig
+
+
+def plot_view3d(run, formats):
+    """3D runs: the final state with trails in a 3D view."""
+    return _save(view3d_figure(run), run, "view3d", formats)
 
 
 def _per_agent_lines(ax, t, values, label):

@@ -6,6 +6,7 @@ recorded time and agent: t, agent, x, y[, z], vx, vy[, vz], B) or trajectory.npy
 min_distance and, for N <= 20, d_i_j for every kinetic pair) and summary.json.
 """
 
+import collections
 import json
 import os
 import sys
@@ -13,6 +14,14 @@ import sys
 import numpy as np
 
 from ftnav import _ftnav as _core  # None without the compiled module: numpy parses then
+
+
+OBSTACLE_KINDS = ("polygon", "segment", "circle", "box", "sphere")
+
+# One obstacle of scenario.json: kind (one of OBSTACLE_KINDS), points (k x dim) [m]: polygon
+# vertices, segment ends, circle/sphere centre (1 x dim), box min and max (2 x dim); radius
+# [m] (circle, sphere; else 0) and label ("" where none)
+Obstacle = collections.namedtuple("Obstacle", "kind points radius label")
 
 
 class RunError(Exception):
@@ -55,6 +64,38 @@ def _parse(lines, path, ncols):
             raise RunError("%s: malformed row (%s)" % (path, e)) from None
 
 
+def _points(value, dim, where):
+    """(k x dim) float array of a list of points, or RunError naming `where`."""
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        a = np.full(1, np.nan)  # reported below
+    if a.size == 0:  # [] (no waypoints)
+        return np.empty((0, dim))
+    if a.ndim != 2 or a.shape[1] != dim or not np.all(np.isfinite(a)):
+        raise RunError("%s: expected a list of %dD points, got %s"
+                       % (where, dim, json.dumps(value)))
+    return a
+
+
+def read_obstacle(doc, dim, where):
+    """An Obstacle from its scenario.json object ({"polygon": [[x, y], ...]}, {"segment": ...},
+    {"circle": {"center", "radius"}}, {"box": {"min", "max"}}, {"sphere": ...}, maybe "label")."""
+    kinds = [k for k in OBSTACLE_KINDS if isinstance(doc, dict) and k in doc]
+    if len(kinds) != 1:
+        raise RunError("%s: expected one of %s" % (where, ", ".join(OBSTACLE_KINDS)))
+    kind, body = kinds[0], doc[kinds[0]]
+    label = str(doc.get("label", ""))
+    try:
+        if kind in ("polygon", "segment"):
+            return Obstacle(kind, _points(body, 2, where), 0.0, label)
+        if kind == "box":
+            return Obstacle(kind, _points([body["min"], body["max"]], dim, where), 0.0, label)
+        return Obstacle(kind, _points([body["center"]], dim, where), float(body["radius"]), label)
+    except (KeyError, TypeError, ValueError):
+        raise RunError("%s: malformed %s %s" % (where, kind, json.dumps(body))) from None
+
+
 def pick_frames(count, max_frames):
     """Indices of at most max_frames frames of count, evenly spread, first and last kept."""
     if max_frames is None or count <= max_frames:
@@ -72,6 +113,12 @@ class Run:
     radius      (N) each kinetic agent's radius [m] (r where it gives none)
     goal        (N x dim) goals [m]
     static_position (M x dim) [m], static_radius (M) [m], static_label (M)
+    workspace   "disk" (radius R at the origin), "box" or "none"; box: (2 x dim) its min and
+                max corners [m] (None unless a box)
+    obstacles   [Obstacle] as scenario.json gives them
+    waypoints   (N) each agent's waypoints (k x dim) [m], k = 0 where it has none
+    routes      (N) each agent's route from summary.json (k x dim) [m]: the points it steered
+                through before its goal (k = 0 without routing, waypoints or summary)
     frames      the recorded frames read (indices into the recorded frames): at most
                 max_frames evenly spread ones, plus the frame nearest each of `times` [s]
     frame_count the number of recorded frames in trajectory.csv
@@ -120,8 +167,61 @@ class Run:
         self.static_radius = np.array([a.get("radius", self.r) for a in statics], dtype=float)
         self.static_label = [a.get("label", "static") for a in statics]
         self.controller = (self.summary or {}).get("controller", s.get("controller", "?"))
+        self._read_world(sc)
         self._read_distances()
         self._read_trajectory(max_frames, times)
+
+    def _read_world(self, path):
+        s, d = self.scenario, self.dim
+        ws = s.get("workspace") or {"disk": {}}
+        self.workspace = next((k for k in ("disk", "box", "none") if k in ws), None)
+        if self.workspace is None:
+            raise RunError("%s: workspace: expected disk, box or none, got %s"
+                           % (path, json.dumps(ws)))
+        self.box = None
+        if self.workspace == "box":
+            b = ws["box"]
+            self.box = _points([b.get("min"), b.get("max")], d, "%s: workspace.box" % path)
+        self.obstacles = [read_obstacle(o, d, "%s: obstacles[%d]" % (path, k))
+                          for k, o in enumerate(s.get("obstacles", []))]
+        self.waypoints = [_points(a.get("waypoints", []), d,
+                                  "%s: agents[%d].waypoints" % (path, i))
+                          for i, a in enumerate(s.get("agents", []))]
+        self._bounds = None  # bounds(), found once
+        self.routes = [np.empty((0, d)) for _ in range(self.N)]
+        for a in (self.summary or {}).get("per_agent", []):
+            if a.get("route") and 0 <= int(a["agent"]) < self.N:
+                self.routes[int(a["agent"])] = _points(
+                    a["route"], d, "summary.json: per_agent[%d].route" % int(a["agent"]))
+
+    def bounds(self):
+        """(2 x dim) lowest and highest corner of what there is to see [m]: the disk's square
+        (+-R); else the box and everything in the world: obstacles, and starts, goals,
+        waypoints, routes and the positions read widened by the largest agent radius. Points
+        beyond 10 R of the origin (a diverged run) are left out."""
+        if self._bounds is None:
+            self._bounds = self._find_bounds()
+        return self._bounds.copy()
+
+    def _find_bounds(self):
+        d = self.dim
+        disk = np.array([np.full(d, -self.R), np.full(d, self.R)])
+        if self.workspace == "disk":
+            return disk
+        pad = float(np.max(self.radius, initial=self.r))
+        agents = [self.start, self.goal, self.x.reshape(-1, d)] + self.waypoints + self.routes
+        # (points, how far each reaches round them): a circle's or sphere's radius, else 0
+        parts = [(q, pad) for q in agents] + [(o.points, o.radius) for o in self.obstacles]
+        parts.append((self.static_position, self.static_radius[:, None]))
+        if self.box is not None:
+            parts.append((self.box, 0.0))
+        lo, hi = np.full(d, np.inf), np.full(d, -np.inf)
+        for q, r in parts:
+            keep = np.all(np.isfinite(q) & (np.abs(q) <= 10 * self.R), axis=1)[:, None]
+            r = np.broadcast_to(r, (len(q), 1))
+            lo = np.minimum(lo, np.min(q - r, axis=0, where=keep, initial=np.inf))
+            hi = np.maximum(hi, np.max(q + r, axis=0, where=keep, initial=-np.inf))
+        return np.array([lo, hi]) if np.all(lo < hi) else disk  # nothing: the disk's square
 
     def _select(self, max_frames, times):
         """The frames to read: evenly spread ones plus the ones nearest the requested times."""

@@ -1,5 +1,6 @@
 // The ftnav run viewer: canvas 2D, no libraries. The data (view.py build_data) is JSON with
-// base64 little-endian arrays: x (F x N x dim) Float32 [m], t (F) Float64 [s], and so on.
+// base64 little-endian arrays: x (F x N x dim) Float32 [m], t (F) Float64 [s], and so on;
+// the world (view.py world_data): the workspace, obstacles, waypoints and routes.
 // window.ftnav exposes the state for tests: setFrame(f), frame(), toScreen(p), pixel(p).
 "use strict";
 (function () {
@@ -20,6 +21,12 @@
   const PAIR_I = i32("pair_i"), PAIR_J = i32("pair_j"), PAIR_D = f32("pair_d");
   const ARRIVED = i32("arrived"), TRAIL = i32("trail_agents");
   const N = D.N, M = D.M, F = D.F, DIM = D.dim;
+  // obstacle k: kind name D.obstacle_kinds[OBS_KIND[k]], numbers OBS_V[OBS_START[k] ..]
+  const OBS_KIND = i32("obstacle_kind"), OBS_START = i32("obstacle_start"), OBS_V = f32("obstacle_values");
+  const K = OBS_KIND.length, OBS_NAME = Array.from(OBS_KIND, (c) => D.obstacle_kinds[c]);
+  const START = f32("start"), ROUTE = f32("route"), ROUTE_START = i32("route_start");
+  const WAYPOINT = f32("waypoint"), WAYPOINT_START = i32("waypoint_start");
+  const LO = D.bounds.slice(0, DIM), HI = D.bounds.slice(DIM);  // the corners to show [m]
   const P = new Float32Array(2 * N);  // current projected positions (N x 2) [m]
 
   // --- elements --------------------------------------------------------------------------
@@ -52,10 +59,10 @@
     staticCache = null;
     transform();
   }
-  function transform() {
-    const w = canvas.width, h = canvas.height;
-    scale = zoom * Math.min(w, h) / (2.1 * D.R);
-    cx = w / 2 + panX; cy = h / 2 + panY;
+  function transform() {  // LO..HI fills the canvas (the disk: +-R) at zoom 1
+    const w = canvas.width, h = canvas.height, [u, v] = plane;
+    scale = zoom * Math.min(w / (1.05 * (HI[u] - LO[u])), h / (1.05 * (HI[v] - LO[v])));
+    cx = w / 2 + panX - scale * (LO[u] + HI[u]) / 2; cy = h / 2 + panY + scale * (LO[v] + HI[v]) / 2;
   }
   const sx = (x) => cx + x * scale, sy = (y) => cy - y * scale;
 
@@ -75,11 +82,91 @@
   };
 
   // --- drawing ---------------------------------------------------------------------------
-  let staticCache = null;  // static agents and goals, redrawn only when the view changes
+  function drawWorkspace() {  // the disk as a faint circle, a box as its outline, none: nothing
+    if (D.workspace === "none") return;
+    ctx.beginPath();
+    if (D.workspace === "box") {
+      const [u, v] = plane, x0 = sx(D.box[u]), x1 = sx(D.box[DIM + u]);
+      const y0 = sy(D.box[v]), y1 = sy(D.box[DIM + v]);
+      ctx.strokeStyle = "#555"; ctx.lineWidth = 1.5;
+      ctx.rect(x0, y1, x1 - x0, y0 - y1);
+    } else {
+      ctx.strokeStyle = "#ddd"; ctx.lineWidth = 1;
+      ctx.arc(sx(0), sy(0), D.R * scale, 0, 2 * Math.PI);
+    }
+    ctx.stroke();
+  }
+  function traceObstacle(g, k) {  // obstacle k's outline in the plane, clockwise on the screen
+    const [u, v] = plane, o = OBS_START[k], n = OBS_START[k + 1] - o, kind = OBS_NAME[k];
+    if (kind === "polygon" || kind === "segment") {
+      let area = 0;  // polygons counter-clockwise in the world, so that one fill unites them all
+      for (let q = 0; q < n; q += 2) {
+        const r = (q + 2) % n;
+        area += OBS_V[o + q] * OBS_V[o + r + 1] - OBS_V[o + r] * OBS_V[o + q + 1];
+      }
+      const at = (q) => o + (area < 0 ? n - 2 - q : q);
+      g.moveTo(sx(OBS_V[at(0)]), sy(OBS_V[at(0) + 1]));
+      for (let q = 2; q < n; q += 2) g.lineTo(sx(OBS_V[at(q)]), sy(OBS_V[at(q) + 1]));
+      if (kind === "polygon") g.closePath();
+    } else if (kind === "box") {  // min then max; in 3D its projection
+      const x0 = sx(OBS_V[o + u]), x1 = sx(OBS_V[o + DIM + u]);
+      const y0 = sy(OBS_V[o + v]), y1 = sy(OBS_V[o + DIM + v]);
+      g.rect(x0, y1, x1 - x0, y0 - y1);
+    } else {  // circle, sphere: centre then radius
+      const x = sx(OBS_V[o + u]), y = sy(OBS_V[o + v]), rr = Math.max(OBS_V[o + DIM] * scale, 0.8);
+      g.moveTo(x + rr, y); g.arc(x, y, rr, 0, 2 * Math.PI);
+    }
+  }
+  function obstacleCentre(k) {  // where its label goes [px]
+    const [u, v] = plane, o = OBS_START[k], n = OBS_START[k + 1] - o, kind = OBS_NAME[k];
+    if (kind === "box")
+      return [sx((OBS_V[o + u] + OBS_V[o + DIM + u]) / 2), sy((OBS_V[o + v] + OBS_V[o + DIM + v]) / 2)];
+    if (kind === "circle" || kind === "sphere") return [sx(OBS_V[o + u]), sy(OBS_V[o + v])];
+    let x = 0, y = 0;  // polygon, segment: the mean of the vertices
+    for (let q = 0; q < n; q += 2) { x += OBS_V[o + q]; y += OBS_V[o + q + 1]; }
+    return [sx(2 * x / n), sy(2 * y / n)];
+  }
+  function drawObstacles(g) {
+    // filled grey: polygons, boxes, circles; in 3D the projections of boxes and spheres, faint
+    g.beginPath();
+    for (let k = 0; k < K; ++k) if (OBS_NAME[k] !== "segment") traceObstacle(g, k);
+    g.fillStyle = DIM === 3 ? "rgba(150,150,150,0.35)" : "#b8b8b8"; g.fill();
+    g.strokeStyle = "#666"; g.lineWidth = 1; g.stroke();
+    g.beginPath();  // segments: thick lines
+    for (let k = 0; k < K; ++k) if (OBS_NAME[k] === "segment") traceObstacle(g, k);
+    g.strokeStyle = "#555"; g.lineWidth = Math.max(3, 0.3 * scale); g.lineCap = "round"; g.stroke();
+    g.lineCap = "butt";
+    g.fillStyle = "#222"; g.font = "11px sans-serif"; g.textAlign = "center"; g.textBaseline = "middle";
+    for (const [k, text] of Object.entries(D.obstacle_labels)) g.fillText(text, ...obstacleCentre(Number(k)));
+  }
+  function drawRoutes(g) {
+    // routes: dashed from the start through the route's points to the goal
+    const [u, v] = plane;
+    g.beginPath();
+    for (let i = 0; i < N; ++i) {
+      const a = ROUTE_START[i], b = ROUTE_START[i + 1];
+      if (a === b) continue;
+      g.moveTo(sx(START[i * DIM + u]), sy(START[i * DIM + v]));
+      for (let q = a; q < b; ++q) g.lineTo(sx(ROUTE[q * DIM + u]), sy(ROUTE[q * DIM + v]));
+      g.lineTo(sx(GOAL[i * DIM + u]), sy(GOAL[i * DIM + v]));
+    }
+    g.setLineDash([5, 4]); g.strokeStyle = "rgba(80,80,160,0.6)"; g.lineWidth = 1; g.stroke();
+    g.setLineDash([]);
+    g.beginPath();  // waypoints: small diamonds
+    for (let q = 0; q < WAYPOINT_START[N]; ++q) {
+      const x = sx(WAYPOINT[q * DIM + u]), y = sy(WAYPOINT[q * DIM + v]);
+      g.moveTo(x, y - 4); g.lineTo(x + 4, y); g.lineTo(x, y + 4); g.lineTo(x - 4, y); g.closePath();
+    }
+    g.strokeStyle = "#c05a00"; g.lineWidth = 1.5; g.stroke();
+  }
+
+  let staticCache = null;  // the world, static agents and goals, redrawn when the view changes
   function drawStatic() {
     const c = document.createElement("canvas");
     c.width = canvas.width; c.height = canvas.height;
     const g = c.getContext("2d"), [u, v] = plane;
+    drawObstacles(g);
+    drawRoutes(g);
     g.fillStyle = DIM === 3 ? "rgba(150,150,150,0.15)" : "#999";  // a 3D fence covers the disk
     g.beginPath();
     for (let s = 0; s < M; ++s) {
@@ -149,8 +236,7 @@
     positions(f);
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, canvas.width, canvas.height);
-    ctx.strokeStyle = "#ddd"; ctx.lineWidth = 1;
-    ctx.beginPath(); ctx.arc(sx(0), sy(0), D.R * scale, 0, 2 * Math.PI); ctx.stroke();
+    drawWorkspace();
     if (!staticCache) staticCache = drawStatic();
     ctx.drawImage(staticCache, 0, 0);
     drawTrails(f);
@@ -173,7 +259,9 @@
   function setFrame(f) { frame = Math.max(0, Math.min(F - 1, Number(f) || 0)); draw(); }
   slider.addEventListener("input", () => setFrame(Number(slider.value)));
   trailSel.addEventListener("change", draw);
-  planeSel.addEventListener("change", () => { plane = planeSel.value.split(",").map(Number); staticCache = null; draw(); });
+  planeSel.addEventListener("change", () => {
+    plane = planeSel.value.split(",").map(Number); transform(); staticCache = null; draw();
+  });
   let last = 0;
   function tick(now) {
     if (!playing) return;

@@ -6,7 +6,7 @@ The page needs no network: the data is embedded as base64 little-endian Float32/
 arrays and drawn by hand-written canvas 2D code (view.js next to this file). With many
 agents the frames are decimated so that frames x agents x dimension stays below
 VALUE_BUDGET values (about 4 bytes each, 5.3 in base64); the viewer interpolates linearly
-between the frames it has. docs/viewer.md describes the controls.
+between the frames it has. docs/viewer.md describes what is drawn and the controls.
 """
 
 import argparse
@@ -20,7 +20,7 @@ import sys
 import numpy as np
 
 from ftnav import _ftnav as _core
-from ftnav.rundir import Run, RunError, pick_frames, report_error
+from ftnav.rundir import OBSTACLE_KINDS, Run, RunError, pick_frames, report_error
 
 VALUE_BUDGET = 6_000_000  # positions embedded at most (floats)
 MAX_FRAMES = 3000         # frames embedded at most
@@ -61,6 +61,42 @@ def closest_pairs(x, static_position):
     return pi, pj, pd
 
 
+def _ragged(arrays, width):
+    """Lists of rows as one (P x width) array and the (n + 1) offsets of each list in it."""
+    start = np.concatenate([[0], np.cumsum([len(a) for a in arrays], dtype=np.int64)])
+    flat = np.concatenate([np.reshape(a, (-1, width)) for a in arrays] + [np.empty((0, width))])
+    return flat, start.astype(np.int32)
+
+
+def _obstacle_values(o):
+    """An obstacle's numbers as the page reads them: polygon, segment: x, y of each vertex;
+    box: min then max; circle, sphere: centre then radius."""
+    v = o.points.ravel()
+    return np.append(v, o.radius) if o.kind in ("circle", "sphere") else v
+
+
+def world_data(run):
+    """The world's part of the page's document: workspace, obstacles, waypoints, routes."""
+    values, ostart = _ragged([_obstacle_values(o) for o in run.obstacles], 1)
+    route, rstart = _ragged(run.routes, run.dim)
+    waypoint, wstart = _ragged(run.waypoints, run.dim)
+    return {
+        "workspace": run.workspace,                   # disk, box or none
+        "box": None if run.box is None else run.box.ravel().tolist(),  # min, max [m]
+        "bounds": run.bounds().ravel().tolist(),      # lowest, highest corner to show [m]
+        "obstacle_kinds": list(OBSTACLE_KINDS),       # the names of obstacle_kind's codes
+        "obstacle_kind": _b64([OBSTACLE_KINDS.index(o.kind) for o in run.obstacles], "i4"),
+        "obstacle_start": _b64(ostart, "i4"),         # (K + 1) offsets into obstacle_values
+        "obstacle_values": _b64(values, "f4"),        # _obstacle_values of each [m]
+        "obstacle_labels": {str(k): o.label for k, o in enumerate(run.obstacles) if o.label},
+        "start": _b64(run.start, "f4"),               # (N x dim) [m]
+        "route_start": _b64(rstart, "i4"),            # (N + 1) offsets into route (points)
+        "route": _b64(route, "f4"),                   # (P x dim) route points [m]
+        "waypoint_start": _b64(wstart, "i4"),         # (N + 1) offsets into waypoint (points)
+        "waypoint": _b64(waypoint, "f4"),             # (Q x dim) waypoints [m]
+    }
+
+
 def build_data(run):
     """The document the page reads: metadata plus base64 arrays."""
     arrival = run.arrival_times()
@@ -86,6 +122,7 @@ def build_data(run):
         "pair_d": _b64(pd, "f4"),                     # (F) its distance [m]
         "arrived": _b64(arrived, "i4"),               # (F) agents arrived by t
         "trail_agents": _b64(trail_agents, "i4"),
+        **world_data(run),
     }
 
 
@@ -136,6 +173,8 @@ def write_movie(run_dir, out, kind, max_frames=300, fps=25):
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection
 
+    from ftnav import plot
+
     ffmpeg = shutil.which("ffmpeg")
     if kind == "mp4" and not ffmpeg:
         raise MissingTool("--mp4 needs ffmpeg, which is not installed (apt-get install ffmpeg); "
@@ -150,10 +189,14 @@ def write_movie(run_dir, out, kind, max_frames=300, fps=25):
     out = out or os.path.join(run.dir, "view." + kind)
     frames = pick_frames(len(run.t), max_frames)
     fig, ax = plt.subplots(figsize=(5, 5), dpi=100)
-    lim = 1.05 * run.R
-    ax.set_xlim(-lim, lim)
-    ax.set_ylim(-lim, lim)
+    if run.workspace == "disk":  # the disk's square, as before
+        xlim = ylim = (-1.05 * run.R, 1.05 * run.R)
+    else:
+        xlim, ylim = plot.limits(run, (0, 1))
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
     ax.set_aspect("equal")
+    plot.draw_world(ax, run, (0, 1), range(run.N))
     if run.M:
         d = 2 * run.static_radius
         ax.add_collection(EllipseCollection(d, d, np.zeros(run.M), units="xy",

@@ -1,5 +1,6 @@
 """The HTML viewer in headless Chromium: loads without errors, the slider moves the agents,
-the first and last frames look different. Needs FTNAV_CHROMIUM (ctest sets it)."""
+the first and last frames look different, obstacles and the workspace box are drawn where they
+are. Needs FTNAV_CHROMIUM (ctest sets it)."""
 
 import json
 import os
@@ -97,6 +98,77 @@ def test_hash_selects_the_last_frame(page):
     b.eval("location.hash = 'frame=last'")
     b.eval("new Promise(r => setTimeout(r, 50))")
     assert b.eval("ftnav.frame()") == b.eval("ftnav.frames") - 1
+
+
+# a box workspace and one obstacle of each 2D kind (as test_plot.py's WORLD)
+WORLD = {"name": "world", "dimension": 2, "dt": 0.05, "t_end": 1.0, "r": 0.5, "d_c": 1.2,
+         "workspace": {"box": {"min": [-20, -12], "max": [20, 12]}},
+         "obstacles": [{"polygon": [[-4, -3], [2, -6], [3, 2], [-2, 4]], "label": "rock"},
+                       {"segment": [[10, -10], [10, -3]]},
+                       {"circle": {"center": [-12, 6], "radius": 2.5}},
+                       {"box": {"min": [11, 4], "max": [16, 9]}}],
+         "routing": "visibility",
+         "agents": [{"start": [-16, 0], "goal": [16, 0], "waypoints": [[0, 8]]},
+                    {"start": [16, -8], "goal": [-16, -8]}]}
+# 3D: a box seen in the x-z plane
+WORLD3D = {"name": "world3d", "dimension": 3, "dt": 0.05, "t_end": 1.0,
+           "workspace": {"box": {"min": [-15, -15, -10], "max": [15, 15, 10]}},
+           "obstacles": [{"box": {"min": [-3, -4, 2], "max": [3, 4, 8]}}],
+           "agents": [{"start": [-10, 0, 0], "goal": [10, 0, 0]},
+                      {"start": [10, 10, -5], "goal": [-10, 10, -5]}]}
+
+
+def _world_page(d, doc):
+    (d / "world.json").write_text(json.dumps(doc))
+    subprocess.run([os.environ["FTNAV_EXE"], "run", str(d / "world.json"), "--controller",
+                    "lbf", "--out", str(d / "run"), "--record-every", "5", "--quiet"], check=True)
+    return view.write_html(str(d / "run"))
+
+
+def _grey(px, lo, hi):
+    """An RGBA pixel of a grey in [lo, hi] (obstacles are grey, agents blue or green)."""
+    return max(px[:3]) - min(px[:3]) <= 6 and lo <= px[0] <= hi
+
+
+def test_obstacles_and_workspace_are_drawn(tmp_path):
+    html = _world_page(tmp_path, WORLD)
+    b = Browser(CHROMIUM)
+    try:
+        b.open("file://" + html + "#trails=0")
+        assert b.eval("ftnav.frame()") == 0
+        pixel = lambda p: b.eval("ftnav.pixel(%s)" % json.dumps(p))  # noqa: E731
+        # inside the polygon (off its label), the circle, the box: filled grey
+        for p in ([1, -3], [-12, 6], [13.5, 6.5]):
+            assert _grey(pixel(p), 150, 215), (p, pixel(p))
+        assert _grey(pixel([10, -9]), 0, 120)  # the segment: a thick dark line
+        for p in ([-16, 8], [6, -9], [18, 10]):  # free space inside the box: white
+            assert pixel(p)[:3] == [255, 255, 255], (p, pixel(p))
+        # the box workspace's outline, and nothing outside it
+        edge = [pixel([x, 0]) for x in (-20, 20)] + [pixel([0, y]) for y in (-12, 12)]
+        assert all(_grey(px, 0, 200) for px in edge), edge
+        assert pixel([0, 12.6])[:3] == [255, 255, 255]
+        assert b.errors() == []
+    finally:
+        b.close()
+
+
+def test_3d_obstacles_follow_the_plane(tmp_path):
+    """A box above the x-y plane's agents: its projection in x-y and in x-z."""
+    html = _world_page(tmp_path, WORLD3D)
+    b = Browser(CHROMIUM)
+    try:
+        b.open("file://" + html + "#trails=0")
+        pixel = lambda p: b.eval("ftnav.pixel(%s)" % json.dumps(p))  # noqa: E731
+        assert _grey(pixel([0, 0, 5]), 180, 235)    # x-y: the box's shadow (faint)
+        assert _grey(pixel([0, -6, 5]), 255, 255)   # x-y: beside it, white
+        plane = ("(() => { const s = document.getElementById('plane'); s.value = '0,2';"
+                 " s.dispatchEvent(new Event('change')); })()")
+        b.eval(plane)
+        assert _grey(pixel([0, -6, 5]), 180, 235)   # x-z: y does not count, z = 5 is in it
+        assert _grey(pixel([0, 0, -5]), 255, 255)   # x-z: below the box, white
+        assert b.errors() == []
+    finally:
+        b.close()
 
 
 def test_many_agents_are_decimated_and_play(tmp_path):
