@@ -9,7 +9,7 @@
 
 namespace ftnav {
 
-void ObstacleMap::bin_parts() {
+void ObstacleMap::bin_parts(double widest) {
   const std::size_t np = parts_.size();
   if (np == 0) return;
   // the bounding box of every part
@@ -38,11 +38,13 @@ void ObstacleMap::bin_parts() {
       hi[k] = std::max(hi[k], phi[k]);
     }
   }
-  // about one part per cell over the box, at most 2^22 cells
+  // about one part per cell over the box, but no cell wider than `widest` (a query round an
+  // agent, of a few d_c, then reads a few cells, most of them empty in a world of sparse
+  // obstacles), at most 2^22 cells
   double volume = 1.0;
   for (int k = 0; k < dim_; ++k) volume *= std::max(hi[k] - lo[k], 1e-9);
   volume_per_part = volume / static_cast<double>(np);
-  h_ = std::max(std::pow(volume_per_part, 1.0 / dim_), 1e-6);
+  h_ = std::clamp(std::pow(volume_per_part, 1.0 / dim_), 1e-6, widest);
   for (;;) {
     double cells = 1.0;
     for (int k = 0; k < dim_; ++k) cells *= std::floor((hi[k] - lo[k]) / h_) + 1.0;
@@ -84,6 +86,24 @@ void ObstacleMap::bin_parts() {
   cell_parts_.resize(cell_start_[total]);
   std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
   for (std::uint32_t q = 0; q < np; ++q) each_cell(q, [&](std::size_t cell) { cell_parts_[fill[cell]++] = q; });
+  // the blocks that hold a listed cell
+  std::size_t nblocks = 1;
+  for (int k = 0; k < 3; ++k) {
+    blocks_[k] = ((cells_[k] - 1) >> kBlockShift) + 1;
+    nblocks *= static_cast<std::size_t>(blocks_[k]);
+  }
+  block_bits_.assign((nblocks + 63) / 64, 0);
+  std::int64_t c[3];
+  for (c[2] = 0; c[2] < cells_[2]; ++c[2])
+    for (c[1] = 0; c[1] < cells_[1]; ++c[1])
+      for (c[0] = 0; c[0] < cells_[0]; ++c[0]) {
+        const std::size_t cell = static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0] + c[0]);
+        if (cell_start_[cell + 1] == cell_start_[cell]) continue;
+        const std::size_t b = static_cast<std::size_t>((((c[2] >> kBlockShift) * blocks_[1]) + (c[1] >> kBlockShift)) *
+                                                           blocks_[0] +
+                                                       (c[0] >> kBlockShift));
+        block_bits_[b / 64] |= std::uint64_t{1} << (b % 64);
+      }
 }
 
 void ObstacleMap::candidates(const double* lo, const double* hi, std::vector<std::uint32_t>& out) const {
@@ -96,6 +116,18 @@ void ObstacleMap::candidates(const double* lo, const double* hi, std::vector<std
       if (!(b >= 0.0) || !(a < static_cast<double>(cells_[k]))) meets = false;  // also NaN
       c0[k] = a > 0.0 ? static_cast<std::int64_t>(a) : 0;
       c1[k] = b < static_cast<double>(cells_[k] - 1) ? static_cast<std::int64_t>(b) : cells_[k] - 1;
+    }
+    // any listed cell in the blocks the range meets?
+    if (meets) {
+      bool any = false;
+      std::int64_t b[3];
+      for (b[2] = c0[2] >> kBlockShift; !any && b[2] <= c1[2] >> kBlockShift; ++b[2])
+        for (b[1] = c0[1] >> kBlockShift; !any && b[1] <= c1[1] >> kBlockShift; ++b[1])
+          for (b[0] = c0[0] >> kBlockShift; !any && b[0] <= c1[0] >> kBlockShift; ++b[0]) {
+            const std::size_t q = static_cast<std::size_t>((b[2] * blocks_[1] + b[1]) * blocks_[0] + b[0]);
+            any = (block_bits_[q / 64] >> (q % 64)) & 1;
+          }
+      meets = any;
     }
     std::int64_t c[3];
     if (meets)

@@ -28,7 +28,7 @@ bool Scenario::in_workspace(const double* x) const {
   }
   double r2 = 0.0;
   for (std::size_t k = 0; k < dim; ++k) r2 += x[k] * x[k];
-  return r2 <= R * R;
+  return r2 < R * R;  // as starts and goals are checked: at R is outside
 }
 
 namespace {
@@ -110,7 +110,7 @@ const ObstacleMap& ObstacleMap::none() {
 
 ObstacleMap::ObstacleMap(const Scenario& s) : dim_(s.dimension) {
   for (std::size_t o = 0; o < s.obstacles.size(); ++o) add_obstacle(s, static_cast<std::uint32_t>(o));
-  bin_parts();
+  bin_parts(2.0 * s.params.d_c);
   if (s.workspace != WorkspaceShape::box) return;
   // the box's walls: one half-space per face, normal into the box, after every binned part
   for (int k = 0; k < dim_; ++k)
@@ -336,7 +336,8 @@ double ObstacleMap::closest_on_motion(std::uint32_t part, const double* x, const
 std::size_t ObstacleMap::memory_bytes() const {
   return parts_.capacity() * sizeof(Part) + polygons_.capacity() * sizeof(Polygon) +
          (vertices_.capacity() + 0) * sizeof(double) +
-         (walls_.capacity() + cell_start_.capacity() + cell_parts_.capacity()) * sizeof(std::uint32_t);
+         (walls_.capacity() + cell_start_.capacity() + cell_parts_.capacity()) * sizeof(std::uint32_t) +
+         block_bits_.capacity() * sizeof(std::uint64_t);
 }
 
 }  // namespace ftnav

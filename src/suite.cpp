@@ -74,6 +74,16 @@ const std::vector<SuiteDef>& definitions() {
          for (auto& x : seeds("dense-200, 5 m/s", "random-200", 10, {"R=98", "t_end=120", "max_speed=5"})) c.push_back(x);
          return c;
        }},
+      {"obstacles", "among obstacles: rvo2-blocks, rvo2-roadmap, doorway-10, doorway-40, corridor-40, "
+                    "pillars-100 (seeds 1-20) and boxes-50 (3D), every one with max_speed 2 m/s",
+       [] {
+         std::vector<SuiteCase> c;
+         for (const char* name : {"rvo2-blocks", "rvo2-roadmap", "doorway-10", "doorway-40", "corridor-40"})
+           c.push_back(with(name, name));
+         for (auto& x : seeds("pillars-100 (20 seeds)", "pillars-100", 20)) c.push_back(x);
+         c.push_back(with("boxes-50", "boxes-50"));
+         return c;
+       }},
       {"all", "paper, random-20, circle, dense and random-3d together (the README's table)",
        [] {
          std::vector<SuiteCase> c;

@@ -25,7 +25,7 @@ void check_obstacle_clearance(const Scenario& s, const std::vector<double>& x,
                               const std::function<std::size_t(std::size_t)>& agent_of,
                               const std::function<std::string(std::size_t)>& name);
 
-/// "obstacles[3] (polygon)" or "the workspace box's wall", for messages.
+/// "obstacles[3] (polygon)" or "a wall of the workspace box", for messages.
 std::string obstacle_name(const Scenario& s, std::uint32_t obstacle);
 
 }  // namespace ftnav

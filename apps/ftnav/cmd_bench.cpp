@@ -53,6 +53,7 @@ struct BenchArgs {
   std::vector<int> threads = {0};
   std::vector<std::string> scenarios = {"circle", "random"};
   std::vector<int> dimensions = {2};
+  std::vector<long> obstacle_edges = {0};
   long steps = 20, warmup = 3, repeats = 3;
   std::string out;
   bool quiet = false;
@@ -112,10 +113,40 @@ struct Result {
   double cpu_ns;          ///< CPU time per agent-step, median [ns]
   double state_bytes, rss_bytes;  ///< per agent
   std::string note;
+  long edges = 0;         ///< obstacle edges in the world
 };
 
+// `edges` obstacle edges added to a 2D scenario: edges / 4 squares of side 1 m on a square
+// lattice over the workspace's disk, each kept only where no start or goal comes within 3 m
+// (so the scenario stays valid); most agents are then far from every edge, as in a large world
+// with a few buildings. Returns the edges placed.
+long add_obstacle_edges(Scenario& s, long edges) {
+  if (edges <= 0 || s.dimension != 2) return 0;
+  const long squares = edges / 4;
+  // a lattice fine enough to hold them all in the disk, filled row by row
+  double spacing = std::sqrt(3.14159265358979 * s.R * s.R / static_cast<double>(squares));
+  long placed = 0;
+  for (; placed < squares && spacing > 2.0; spacing *= 0.9) {
+    s.obstacles.clear();
+    placed = 0;
+    for (double y = -s.R + 0.5 * spacing; y < s.R && placed < squares; y += spacing)
+      for (double x = -s.R + 0.5 * spacing; x < s.R && placed < squares; x += spacing) {
+        if (std::hypot(x, y) > s.R - 5.0) continue;
+        bool clear = true;
+        for (const auto* set : {&s.start, &s.goal})
+          for (std::size_t i = 0; i < s.N() && clear; ++i)
+            clear = ((*set)[2 * i] - x) * ((*set)[2 * i] - x) + ((*set)[2 * i + 1] - y) * ((*set)[2 * i + 1] - y) > 9.0;
+        if (!clear) continue;
+        s.obstacles.push_back(
+            {Obstacle::Shape::polygon, {x - 0.5, y - 0.5, x + 0.5, y - 0.5, x + 0.5, y + 0.5, x - 0.5, y + 0.5}, 0.0, "bench"});
+        ++placed;
+      }
+  }
+  return 4 * placed;
+}
+
 Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, const std::string& controller,
-                int threads) {
+                int threads, long edges) {
   const std::size_t rss0 = resident_bytes();
   const std::string name = family + "-" + std::to_string(n);
   Overrides o;
@@ -124,9 +155,11 @@ Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, 
   // long enough never to stop at t_end during the timed steps (the bench's own run length)
   scenario.params.t_end = scenario.params.dt * static_cast<double>(a.warmup + a.steps * a.repeats + 10);
   const std::uint64_t seed = scenario.seed;
+  const long placed = add_obstacle_edges(scenario, edges);
   Simulation sim(Model(std::move(scenario), controller, "command line"));
   sim.set_threads(threads);
   Result r{family + "-N", dim, n, controller, sim.threads(), seed, 0, 0, 0, 0, 0, 0, ""};
+  r.edges = placed;
   for (long k = 0; k < a.warmup && sim.step(); ++k) {
   }
   std::vector<double> rates, cpu_ns;
@@ -184,29 +217,32 @@ void bench(const BenchArgs& a) {
     std::cout << "# ftnav " << version << ", " << comp << ", flags: " << flags << "\n# " << host << "; " << cpu
               << "\n# warm-up " << a.warmup << " steps, then the median of " << a.repeats << " x " << a.steps
               << " steps\n";
-    std::printf("%-10s %3s %9s %-10s %7s %14s %14s %12s %12s %11s %9s\n", "scenario", "dim", "N", "controller",
+    std::printf("%-10s %3s %9s %6s %-10s %7s %14s %14s %12s %12s %11s %9s\n", "scenario", "dim", "N", "edges",
+                "controller",
                 "threads", "agent-steps/s", "(min..max)", "ns/agent-st", "cpu ns/a-st", "state B/ag", "rss B/ag");
   }
   std::ostringstream csv;
-  csv << "version,compiler,flags,host,cpu,scenario,dimension,N,controller,threads,seed,warmup,steps,repeats,"
+  csv << "version,compiler,flags,host,cpu,scenario,dimension,N,obstacle_edges,controller,threads,seed,warmup,steps,"
+         "repeats,"
          "agent_steps_per_second,min,max,ns_per_agent_step,cpu_ns_per_agent_step,state_bytes_per_agent,"
          "rss_bytes_per_agent,note\n";
   for (int dim : a.dimensions)
     for (const auto& family : a.scenarios)
       for (long n : a.sizes)
         for (const auto& controller : a.controllers)
-          for (int threads : a.threads) {
-            const Result r = run_case(a, family, dim, n, controller, threads);
+          for (int threads : a.threads)
+            for (long edges : a.obstacle_edges) {
+            const Result r = run_case(a, family, dim, n, controller, threads, edges);
             const double ns = r.median > 0 ? 1e9 / r.median : 0.0;
             if (!a.quiet) {
-              std::printf("%-10s %3d %9ld %-10s %7d %14.4g %6.3g..%-6.3g %12.1f %12.1f %11.0f %9.0f %s\n",
-                          r.scenario.c_str(), r.dimension, r.n, r.controller.c_str(), r.threads, r.median, r.lo, r.hi,
-                          ns, r.cpu_ns, r.state_bytes, r.rss_bytes, r.note.c_str());
+              std::printf("%-10s %3d %9ld %6ld %-10s %7d %14.4g %6.3g..%-6.3g %12.1f %12.1f %11.0f %9.0f %s\n",
+                          r.scenario.c_str(), r.dimension, r.n, r.edges, r.controller.c_str(), r.threads, r.median,
+                          r.lo, r.hi, ns, r.cpu_ns, r.state_bytes, r.rss_bytes, r.note.c_str());
               std::fflush(stdout);
             }
             csv << csv_quoted(version) << ',' << csv_quoted(comp) << ',' << csv_quoted(flags) << ','
                 << csv_quoted(host) << ',' << csv_quoted(cpu) << ',' << r.scenario << ',' << r.dimension << ','
-                << r.n << ',' << r.controller << ',' << r.threads << ',' << r.seed << ',' << a.warmup << ','
+                << r.n << ',' << r.edges << ',' << r.controller << ',' << r.threads << ',' << r.seed << ',' << a.warmup << ','
                 << a.steps << ',' << a.repeats << ',' << format_number(r.median) << ',' << format_number(r.lo)
                 << ',' << format_number(r.hi) << ',' << format_number(ns) << ','
                 << format_number(r.cpu_ns) << ',' << format_number(r.state_bytes) << ',' << format_number(r.rss_bytes) << ','
@@ -236,6 +272,10 @@ void add_bench_command(CLI::App& app) {
       ->default_str("circle,random");
   cmd->add_option("--dimensions", a->dimensions, "2 and/or 3, comma-separated")->delimiter(',')
       ->default_str("2");
+  cmd->add_option("--obstacle-edges", a->obstacle_edges,
+                  "obstacle edges added (2D: squares of 1 m on a lattice away from agents), comma-separated")
+      ->delimiter(',')
+      ->default_str("0");
   cmd->add_option("--steps", a->steps, "timed steps per repeat")->default_val(20);
   cmd->add_option("--warmup", a->warmup, "untimed steps before the first repeat")->default_val(3);
   cmd->add_option("--repeats", a->repeats, "repeats; the median is reported")->default_val(3);

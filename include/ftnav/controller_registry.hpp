@@ -86,6 +86,11 @@ class OptionReader {
 /// defaults), so that one scenario can give each controller its own. `path` is set to where
 /// they are ("options" or "options.NAME").
 const nlohmann::json& options_for(const Scenario& scenario, const std::string& name, std::string& path);
+/// The same without the path (for an option's bound that reads another option).
+inline const nlohmann::json& options_for(const Scenario& scenario, const std::string& name) {
+  std::string path;
+  return options_for(scenario, name, path);
+}
 
 struct ControllerInfo {
   std::string name;

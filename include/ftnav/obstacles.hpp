@@ -117,7 +117,7 @@ class ObstacleMap {
   };
 
   void add_obstacle(const Scenario& s, std::uint32_t index);
-  void bin_parts();
+  void bin_parts(double widest);
   bool inside_polygon(std::uint32_t polygon, const double* x) const;
   /// the distance of x to a part, < 0 only inside a ball or box (a polygon's edge: unsigned)
   double unsigned_distance(std::uint32_t part, const double* x) const;
@@ -137,6 +137,12 @@ class ObstacleMap {
   std::int64_t cells_[3] = {0, 1, 1};     ///< cells per axis (0: no binned part)
   std::vector<std::uint32_t> cell_start_;
   std::vector<std::uint32_t> cell_parts_;
+  // blocks of kBlock^dim cells, one bit each: set if a cell of the block lists a part. A query
+  // in a world of sparse obstacles mostly meets empty blocks, and this small bitmap (in cache)
+  // answers it without reading the cells
+  static constexpr int kBlockShift = 3;  ///< a block is 2^3 = 8 cells along each axis
+  std::int64_t blocks_[3] = {0, 1, 1};
+  std::vector<std::uint64_t> block_bits_;
 };
 
 // --- template implementation ---------------------------------------------------------------

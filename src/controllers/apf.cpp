@@ -144,12 +144,14 @@ ControllerInfo controller_apf() {
            O::number("rho0", "d_c", 0.0, 1e6, "[m] influence clearance")
                .at_least("rho_floor (1 + 1e-9)", [](const Scenario& s) {
                  // rho_floor as given, else its default (an out-of-range rho_floor fails on its own)
-                 const auto& f = s.options.contains("rho_floor") ? s.options["rho_floor"] : nlohmann::json(1e-3);
+                 const nlohmann::json& opt = options_for(s, "apf");
+                 const auto& f = opt.contains("rho_floor") ? opt["rho_floor"] : nlohmann::json(1e-3);
                  return (f.is_number() ? f.get<double>() : 1e-3) * (1.0 + 1e-9);
                }),
            O::number("rho_floor", "1e-3", 1e-12, 1e6, "[m] smallest clearance used in the repulsion")
                .at_most("rho0 / (1 + 1e-9)", [](const Scenario& s) {
-                 const auto& r = s.options.contains("rho0") ? s.options["rho0"] : nlohmann::json(s.params.d_c);
+                 const nlohmann::json& opt = options_for(s, "apf");
+                 const auto& r = opt.contains("rho0") ? opt["rho0"] : nlohmann::json(s.params.d_c);
                  return (r.is_number() ? r.get<double>() : s.params.d_c) / (1.0 + 1e-9);
                }),
            O::number("max_speed", "5", 1e-9, 1e9, "[m/s] speed limit")},

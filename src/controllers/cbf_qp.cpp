@@ -282,12 +282,13 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
       Eigen::Map<Eigen::MatrixXd> A_(sc.A.data(), m + mp, D);
       Eigen::Map<Eigen::VectorXd> b_(sc.b.data(), m + mp);
       // obstacle part: h = s d^2 - c^2 with d its signed distance (s its sign), c the obstacle
-      // clearance, dh/dt = 2 d n . u:  -2 d n^T u <= beta(h), all of it i's (rho = 1)
+      // clearance, n its outward normal (d/dt d = n . u), so dh/dt = 2 |d| n . u:
+      //   -2 |d| n^T u <= beta(h), all of it i's (rho = 1)
       const double c_i = s.obstacle_clearance(i);
       for (Eigen::Index k = ma; k < m; ++k) {
         const ObstacleContact& c = sc.contacts[static_cast<std::size_t>(k - ma)];
         const double h = (c.distance < 0.0 ? -1.0 : 1.0) * c.distance * c.distance - c_i * c_i;
-        A_.row(k) = -2.0 * c.distance * Vec<D>(row<D>(c.normal, 0)).transpose();
+        A_.row(k) = -2.0 * std::abs(c.distance) * Vec<D>(row<D>(c.normal, 0)).transpose();
         b_[k] = beta(h, p.dt);
       }
       for (Eigen::Index k = 0; k < ma; ++k) {

@@ -178,26 +178,17 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   template <int D>
   int crowd_rows(const ControlInput& in, std::size_t i, std::size_t skip, std::size_t skip2,
                  Vec<D>* a, double* rhs) const {
-    if (!in.obstacles.empty()) return crowd_rows_with_obstacles<D>(in, i, skip, skip2, a, rhs);
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
     const double excess_i = s.radius_of(i) - s.params.r;
     const double reach = o_.clearance_radius + excess_i + excess_;  // the widest pair's radius
-    // every other agent is at least as far as the nearest: none within the radius (the margin
-    // covers the rounding of the two distances)
-    if (in.neighborhood.distance[i] > reach * (1.0 + 1e-9)) return 0;
     const Vec<D> x_i = row<D>(in.state.x.data(), i);
-    struct Near { double d2; std::size_t k; };  // d2: the order, d^2 or (radii of their own) d - r_k
+    // d2: the order, d^2 or (radii of their own) d - r_k; k: the agent, or N + M + q for the
+    // q-th obstacle contact kept
+    struct Near { double d2; std::size_t k; };
     Near best[kCrowd];
     int c = 0;
-    in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
-      if (k == i || k == skip || k == skip2) return;
-      Near cand{d2, k};
-      if (!uniform_) {
-        const double excess_k = s.radius_of(k) - s.params.r, radius = o_.clearance_radius + excess_i + excess_k;
-        if (d2 > radius * radius) return;
-        cand.d2 = std::sqrt(d2) - excess_k;
-      }
+    auto offer = [&](const Near& cand) {
       auto before = [](const Near& x, const Near& y) { return x.d2 < y.d2 || (x.d2 == y.d2 && x.k < y.k); };
       if (c == kCrowd && !before(cand, best[c - 1])) return;
       int pos = c < kCrowd ? c++ : c - 1;
@@ -206,70 +197,55 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         --pos;
       }
       best[pos] = cand;
-    });
+    };
+    // every other agent is at least as far as the nearest: none within the radius (the margin
+    // covers the rounding of the two distances)
+    if (in.neighborhood.distance[i] <= reach * (1.0 + 1e-9))
+      in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
+        if (k == i || k == skip || k == skip2) return;
+        Near cand{d2, k};
+        if (!uniform_) {
+          const double excess_k = s.radius_of(k) - s.params.r, radius = o_.clearance_radius + excess_i + excess_k;
+          if (d2 > radius * radius) return;
+          cand.d2 = std::sqrt(d2) - excess_k;
+        }
+        offer(cand);
+      });
+    // obstacle parts within the clearance radius (a point of radius 0: its excess is -r) are
+    // candidates beside the agents, static ones (full responsibility), ordered with them by
+    // clearance; the part that is i's barrier neighbour (skip = kObstacle) has its exact row
+    // (a contact is kept in a slot no entry of best names: there are kCrowd + 1 slots)
+    ObstacleContact kept[kCrowd + 1];
+    if (!in.obstacles.empty()) {
+      const std::uint32_t skip_part = skip == BarrierNeighbor::kObstacle ? in.neighborhood.obstacle[i].part
+                                                                         : std::numeric_limits<std::uint32_t>::max();
+      in.obstacles.for_each_near(x_i.data(), o_.clearance_radius + excess_i - s.params.r, [&](const ObstacleContact& oc) {
+        if (oc.part == skip_part) return;
+        auto taken = [&](std::size_t slot) {
+          for (int q = 0; q < c; ++q)
+            if (best[q].k == n + s.M() + slot) return true;
+          return false;
+        };
+        std::size_t slot = 0;
+        while (taken(slot)) ++slot;
+        const double key = oc.distance + s.params.r;
+        kept[slot] = oc;
+        offer({uniform_ ? key * key : key, n + s.M() + slot});
+      });
+    }
     for (int q = 0; q < c; ++q) {
       const std::size_t k = best[q].k;
+      if (k >= n + s.M()) {  // an obstacle part: -n . v_i <= kappa (d - floor)
+        const ObstacleContact& oc = kept[k - n - s.M()];
+        a[q] = -Vec<D>(row<D>(oc.normal, 0));
+        rhs[q] = o_.kappa * (oc.distance - clearance_floor(s, i, BarrierNeighbor::kObstacle));
+        continue;
+      }
       const Vec<D> diff = x_i - row<D>(agent_position(s, in.state, k), 0);
       const double d = diff.norm();
       const bool moving = k < n && !in.state.arrived[k];
       a[q] = d > 0.0 ? Vec<D>(-diff / d) : Vec<D>(Vec<D>::Zero());
       rhs[q] = (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s, i, k));
-    }
-    return c;
-  }
-
-  // The same rows where there are obstacles: every obstacle part within the clearance radius
-  // (a point of radius 0: the radius less r) is a candidate beside the agents, a static one
-  // (full responsibility), ordered with them by clearance; the part that is i's barrier
-  // neighbour (skip = kObstacle) has the exact row already.
-  template <int D>
-  int crowd_rows_with_obstacles(const ControlInput& in, std::size_t i, std::size_t skip, std::size_t skip2,
-                                Vec<D>* a, double* rhs) const {
-    const Scenario& s = in.scenario;
-    const std::size_t n = s.N();
-    const double excess_i = s.radius_of(i) - s.params.r;
-    const Vec<D> x_i = row<D>(in.state.x.data(), i);
-    struct Near {
-      double key;      ///< distance less the other's excess: least clearance first
-      std::size_t k;   ///< the agent, or n + M + part for an obstacle part
-      Vec<D> row;      ///< -u: the row's coefficients
-      double rhs;
-    };
-    Near best[kCrowd];
-    int c = 0;
-    auto offer = [&](const Near& cand) {
-      auto before = [](const Near& x, const Near& y) { return x.key < y.key || (x.key == y.key && x.k < y.k); };
-      if (c == kCrowd && !before(cand, best[c - 1])) return;
-      int pos = c < kCrowd ? c++ : c - 1;
-      while (pos > 0 && before(cand, best[pos - 1])) {
-        best[pos] = best[pos - 1];
-        --pos;
-      }
-      best[pos] = cand;
-    };
-    const double reach = o_.clearance_radius + excess_i + excess_;
-    if (in.neighborhood.distance[i] <= reach * (1.0 + 1e-9))
-      in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
-        if (k == i || k == skip || k == skip2) return;
-        const double excess_k = s.radius_of(k) - s.params.r, radius = o_.clearance_radius + excess_i + excess_k;
-        if (d2 > radius * radius) return;
-        const Vec<D> diff = x_i - row<D>(agent_position(s, in.state, k), 0);
-        const double d = diff.norm();
-        const bool moving = k < n && !in.state.arrived[k];
-        offer({d - excess_k, k, d > 0.0 ? Vec<D>(-diff / d) : Vec<D>(Vec<D>::Zero()),
-               (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s, i, k))});
-      });
-    const std::uint32_t skip_part = skip == BarrierNeighbor::kObstacle ? in.neighborhood.obstacle[i].part
-                                                                       : std::numeric_limits<std::uint32_t>::max();
-    const double floor = clearance_floor(s, i, BarrierNeighbor::kObstacle);
-    in.obstacles.for_each_near(x_i.data(), o_.clearance_radius + excess_i - s.params.r, [&](const ObstacleContact& oc) {
-      if (oc.part == skip_part) return;
-      offer({oc.distance + s.params.r, n + s.M() + oc.part, -Vec<D>(row<D>(oc.normal, 0)),
-             o_.kappa * (oc.distance - floor)});
-    });
-    for (int q = 0; q < c; ++q) {
-      a[q] = best[q].row;
-      rhs[q] = best[q].rhs;
     }
     return c;
   }
