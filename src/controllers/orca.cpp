@@ -15,8 +15,24 @@
 //        static j:                a non-reciprocal agent (RVO2's obstacles are polygons; here
 //                                 they are disks): responsibility 1, v_j = 0, horizon
 //                                 time_horizon_obst
-//      Obstacles come first and stay hard when the program is infeasible (as RVO2's obstacle
-//      lines do); in an overlap the half-space asks to separate within one step dt;
+//      and before them the scenario's obstacles and a box workspace's walls
+//      (solvers/orca_obstacles.{hpp,cpp}), every part within RVO2's obstacle range
+//      time_horizon_obst max_speed + R_o of x_i (R_o below), horizon time_horizon_obst:
+//        polygon, segment (2D): RVO2's obstacle lines (its Agent::computeNewVelocity): each edge
+//                   seen from outside, nearest first, skipped when earlier lines already cover
+//                   it; a line through 0 in a collision with a vertex or the edge, else v_i
+//                   projected onto the edge's truncated velocity obstacle (cut-off at
+//                   1 / time_horizon_obst, legs by RVO2's convexity rules). A segment is a loop
+//                   of two vertices. Centre inside a polygon (RVO2 sees no edge from there):
+//                   the line through 0 across its nearest edge's outward normal (no deeper);
+//        circle (2D), sphere (3D): a static disk (ball) of the obstacle's radius, combined
+//                   radius r_o + R_o, v = 0, responsibility 1;
+//        box (2D, 3D), wall of a box workspace: its point nearest x_i (ObstacleContact) as a
+//                   static agent of radius 0, combined radius R_o; centre inside the box or
+//                   beyond the wall: the line through 0 across the outward normal;
+//      in this order (each nearest first, ties to the lowest part). Obstacles come first and
+//      stay hard when the program is infeasible (as RVO2's obstacle lines do); in an overlap
+//      the half-space asks to separate within one step dt;
 //   3. preferred velocity: towards tau_i at speed min(pref_speed, ||tau_i - x_i|| / dt), so it
 //      never overshoots the goal within one step (pref_speed: max_speed unless given);
 //   4. the program: the velocity nearest the preferred one in every half-space with speed
@@ -28,12 +44,18 @@
 // would let ORCA bring centres to 2r < d_c, every close pass a safety violation. It is ORCA
 // for agents inflated by rho - r; a static agent of radius r_s is inflated by the same margin,
 // so the centre distance ORCA keeps from it is max(rho, r_s + 2 rho - r). radius = r is RVO2's.
+// Against an obstacle the safety distance is obstacle_clearance(i) = d_c + (r_i - r) - r (a
+// static neighbour of radius 0), so by the same rule agent i plans with R_o = rho_i + (rho - r)
+// (at least rho_i): `obstacle_radius`, default max(rho, 2 rho - r) for radius r, plus r_i - r.
+// radius = obstacle_radius = r is RVO2's (tests/orca_test.cpp sets both to RVO2's radius).
+// Without obstacles and walls nothing of this runs: results are as before bit for bit.
 // Agent-steps whose program was infeasible count in ControlStats::infeasible_events.
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include "solvers/orca_lp.hpp"
+#include "solvers/orca_obstacles.hpp"
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
@@ -59,6 +81,9 @@ struct OrcaOptions {
   bool pref_given = false;          ///< pref_speed was given (else each agent prefers its limit)
   double radius = 0.0;              ///< radius ORCA plans with [m], > 0; d_c / 2 unless given;
                                     ///< an agent of its own radius r_i plans with radius + r_i - r
+  double obstacle_radius = 0.0;     ///< radius ORCA plans with against obstacles [m], > 0;
+                                    ///< max(radius, 2 radius - r) unless given; an agent of its
+                                    ///< own radius r_i plans with obstacle_radius + r_i - r
 };
 
 struct Candidate {
@@ -74,9 +99,15 @@ struct OrcaWorkspace final : ControllerWorkspaceOf<OrcaWorkspace> {
     std::vector<Candidate> near, statics;
     std::vector<orca::HalfSpace<2>> h2;
     std::vector<orca::HalfSpace<3>> h3;
+    orca::ObstacleScratch<2> o2;
+    orca::ObstacleScratch<3> o3;
     template <int D>
     std::vector<orca::HalfSpace<D>>& half_spaces() {
       if constexpr (D == 2) return h2; else return h3;
+    }
+    template <int D>
+    orca::ObstacleScratch<D>& obstacles() {
+      if constexpr (D == 2) return o2; else return o3;
     }
   };
   PerThread<Scratch> scratch;
@@ -85,7 +116,7 @@ struct OrcaWorkspace final : ControllerWorkspaceOf<OrcaWorkspace> {
 
 class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
  public:
-  Orca(const Scenario& s, const OrcaOptions& o) : o_(o) {
+  Orca(const Scenario& s, const OrcaOptions& o) : o_(o), loops_(s.obstacles) {
     // one grid query per agent reaches every kinetic and static neighbour it may use: the
     // fastest agent of the largest radius (an over-estimate for the others)
     double fastest = o_.max_speed, largest = s.params.r;
@@ -151,8 +182,12 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       std::sort(statics_.begin(), statics_.end());
       near_.insert(near_.begin(), statics_.begin(), statics_.end());
 
-      // stage: ORCA half-spaces, obstacles (static or arrived) first
+      // stage: ORCA half-spaces, obstacles first (the scenario's, then static or arrived agents)
       h.clear();
+      if (!in.obstacles.empty())
+        orca::obstacle_half_spaces<D>(s, in.obstacles, loops_, x_i, v_i,
+                                      {rho_obstacle(s, i), max_speed, o_.time_horizon_obst, p.dt},
+                                      sc.template obstacles<D>(), h);
       std::size_t hard_count = 0;
       for (int pass = 0; pass < 2; ++pass) {
         for (const Candidate& c : near_) {
@@ -198,6 +233,12 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
   /// safety distance at the default rho = d_c / 2).
   double rho(const Scenario& s, std::size_t i) const { return o_.radius + (s.radius_of(i) - s.params.r); }
 
+  /// The radius ORCA plans agent i with against obstacles [m]: obstacle_radius + (r_i - r); by
+  /// default max(rho_i, rho_i + (rho - r)), i.e. r_i + m at rho = d_c / 2: its obstacle clearance.
+  double rho_obstacle(const Scenario& s, std::size_t i) const {
+    return o_.obstacle_radius + (s.radius_of(i) - s.params.r);
+  }
+
   /// Centre distance ORCA keeps between an agent of radius r_i and static agent k [m]: rho_i
   /// plus r_s inflated by the same margin rho - r, i.e. r_s + 2 rho_i - r_i (at least rho_i).
   double static_combined_radius(const Scenario& s, double r_i, std::size_t k) const {
@@ -206,6 +247,7 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
   }
 
   OrcaOptions o_;
+  orca::ObstacleLoops loops_;  ///< the polygons and segments as RVO2's vertex loops
   double query_radius_ = 0.0;  ///< [m] one grid query reaches every neighbour an agent may use
 };
 
@@ -225,7 +267,9 @@ ControllerInfo controller_orca() {
                  const auto& m = s.options.contains("max_speed") ? s.options["max_speed"] : nlohmann::json(2.0);
                  return m.is_number() ? m.get<double>() : 2.0;
                }),
-           O::number("radius", "d_c / 2", 1e-6, 1e6, "[m] the radius ORCA plans with")},
+           O::number("radius", "d_c / 2", 1e-6, 1e6, "[m] the radius ORCA plans with"),
+           O::number("obstacle_radius", "max(radius, 2 radius - r)", 1e-6, 1e6,
+                     "[m] the radius ORCA plans with against obstacles")},
           [](const Scenario& s, const OptionReader& options) {
             OrcaOptions o;
             o.neighbor_dist = options.number("neighbor_dist", o.neighbor_dist);
@@ -238,6 +282,7 @@ ControllerInfo controller_orca() {
             o.pref_given = options.has("pref_speed");
             o.pref_speed = options.number("pref_speed", o.max_speed);
             o.radius = options.number("radius", 0.5 * s.params.d_c);
+            o.obstacle_radius = options.number("obstacle_radius", std::max(o.radius, 2.0 * o.radius - s.params.r));
             return std::make_unique<Orca>(s, o);
           }};
 }
