@@ -1,16 +1,20 @@
 // ORCA (src/controllers/orca*.cpp): the half-spaces against a brute-force velocity obstacle,
-// the linear programs against brute-force enumeration, and the controller in runs.
+// the linear programs against brute-force enumeration, the controller in runs, its velocities
+// against RVO2's restated (agents; obstacles: solvers/orca_obstacles.cpp), runs with obstacles.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <vector>
 
 #include "solvers/orca_lp.hpp"  // private to the library: tested directly
+#include "solvers/orca_obstacles.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/builtin.hpp"
 #include "ftnav/controller.hpp"
@@ -18,6 +22,7 @@
 #include "ftnav/generators.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "controller_test_util.hpp"
 
 namespace ftnav {
 namespace {
@@ -519,6 +524,693 @@ TEST(Orca, RejectsBadOptions) {
   EXPECT_THROW(make_controller("orca", scenario_from_json(doc, "test"), "test"), InputError);
   doc["options"] = {{"radius", 1.0}, {"max_speed", 3.0}, {"pref_speed", 1.0}};
   EXPECT_NO_THROW(make_controller("orca", scenario_from_json(doc, "test"), "test"));
+}
+
+
+// --- obstacles: the controller against RVO2's obstacle lines, restated --------------------------
+//
+// RVO2's obstacles in its own terms, written again here as plain records and loops,
+// independently of src/solvers/orca_obstacles.cpp: RVOSimulator::addObstacle (a record per
+// vertex: point, unit direction to the next vertex, convexity, neighbours), the obstacle query
+// of its kd-tree by brute force (every edge the agent is strictly right of, i.e. outside,
+// within (tau_obst max_speed + radius)^2 of it, nearest first, ties in vertex order), the
+// obstacle part of Agent::computeNewVelocity (RVO2's directed lines: point and direction,
+// allowed side on the left), the agents' lines (rvo2_line above) and linearProgram1-3 (the
+// obstacle lines hard). The tree's only other effect, splitting edges that cross a splitting
+// line, does not happen for the Blocks (no edge's line crosses another block).
+struct Rvo2Vertex {
+  Vec<2> point, unit_dir;
+  std::size_t prev = 0, next = 0;
+  bool convex = true;
+};
+
+double rvo2_left_of(const Vec<2>& a, const Vec<2>& b, const Vec<2>& c) { return det2(a - c, b - a); }
+
+// RVOSimulator::addObstacle: the vertices counter-clockwise (2: a segment, both sides)
+void rvo2_add_obstacle(std::vector<Rvo2Vertex>& all, const std::vector<Vec<2>>& v) {
+  const std::size_t first = all.size(), n = v.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t before = i == 0 ? n - 1 : i - 1, after = i == n - 1 ? 0 : i + 1;
+    Rvo2Vertex o;
+    o.point = v[i];
+    o.prev = first + before;
+    o.next = first + after;
+    o.unit_dir = (v[after] - v[i]).normalized();
+    o.convex = n == 2 || rvo2_left_of(v[before], v[i], v[after]) >= 0.0;
+    all.push_back(o);
+  }
+}
+
+// every case of the obstacle part of computeNewVelocity, counted where the restatement takes it
+enum Rvo2Case {
+  kAlreadyCovered, kCollideLeftVertex, kCollideLeftNonConvex, kCollideRightVertex, kCollideRightSkipped,
+  kCollideEdge, kObliqueLeftVertex, kObliqueRightVertex, kObliqueNonConvex, kLeftLegNonConvex,
+  kRightLegNonConvex, kLeftLegForeign, kRightLegForeign, kLeftCutoffCircle, kRightCutoffCircle, kCutoffLine,
+  kLeftLeg, kRightLeg, kForeignLegNoLine, kCaseCount
+};
+const char* const kCaseNames[kCaseCount] = {
+    "already covered", "collision left vertex", "collision left vertex non-convex (no line)",
+    "collision right vertex", "collision right vertex left to the next edge (no line)", "collision edge",
+    "oblique, left vertex", "oblique, right vertex", "oblique, non-convex vertex (no line)",
+    "left leg at a non-convex vertex", "right leg at a non-convex vertex", "left leg foreign",
+    "right leg foreign", "projection on the left cut-off circle", "projection on the right cut-off circle",
+    "projection on the cut-off line", "projection on the left leg", "projection on the right leg",
+    "projection on a foreign leg (no line)"};
+using Rvo2Counts = std::array<long, kCaseCount>;
+
+// the tangent directions from the origin to the disk of radius R at p (RVO2's leg formulas)
+Vec<2> rvo2_left_leg(const Vec<2>& p, double R) {
+  const double d2 = p.squaredNorm(), leg = std::sqrt(d2 - R * R);
+  return Vec<2>(p.x() * leg - p.y() * R, p.x() * R + p.y() * leg) / d2;
+}
+Vec<2> rvo2_right_leg(const Vec<2>& p, double R) {
+  const double d2 = p.squaredNorm(), leg = std::sqrt(d2 - R * R);
+  return Vec<2>(p.x() * leg + p.y() * R, -p.x() * R + p.y() * leg) / d2;
+}
+
+// the line with `direction` whose allowed side begins R / tau left of `from`
+Rvo2Line rvo2_shifted(const Vec<2>& from, const Vec<2>& direction, double R_over_tau) {
+  return {from + R_over_tau * Vec<2>(-direction.y(), direction.x()), direction};
+}
+
+// Over 80 lines: RVO2's obstacle loop in one piece, as it is written there, so that the two
+// writings can be read side by side.
+std::vector<Rvo2Line> rvo2_obstacle_lines(const std::vector<Rvo2Vertex>& obs, const Vec<2>& pos, const Vec<2>& vel,
+                                          double radius, double tau_obst, double max_speed, Rvo2Counts& count) {
+  const double range = tau_obst * max_speed + radius;
+  std::vector<std::pair<double, std::size_t>> near;
+  for (std::size_t k = 0; k < obs.size(); ++k) {
+    const Vec<2> a = obs[k].point, b = obs[obs[k].next].point;
+    if (rvo2_left_of(a, b, pos) >= 0.0) continue;  // the tree takes an edge only from its right
+    const double r = (pos - a).dot(b - a) / (b - a).squaredNorm();
+    const double d2 = r < 0.0 ? (pos - a).squaredNorm() : r > 1.0 ? (pos - b).squaredNorm()
+                                                             : (pos - (a + r * (b - a))).squaredNorm();
+    if (d2 < range * range) near.push_back({d2, k});
+  }
+  std::stable_sort(near.begin(), near.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+
+  const double inv = 1.0 / tau_obst, R2 = radius * radius;
+  std::vector<Rvo2Line> lines;
+  for (const auto& [d2, k] : near) {
+    std::size_t o1 = k, o2 = obs[k].next;
+    const Vec<2> rel1 = obs[o1].point - pos, rel2 = obs[o2].point - pos;
+    bool covered = false;
+    for (const Rvo2Line& l : lines)
+      if (det2(inv * rel1 - l.point, l.direction) - inv * radius >= -1e-5 &&
+          det2(inv * rel2 - l.point, l.direction) - inv * radius >= -1e-5) {
+        covered = true;
+        break;
+      }
+    if (covered) {
+      ++count[kAlreadyCovered];
+      continue;
+    }
+    const double dist1 = rel1.squaredNorm(), dist2 = rel2.squaredNorm();
+    const Vec<2> edge = obs[o2].point - obs[o1].point;
+    const double s = (-rel1).dot(edge) / edge.squaredNorm(), dist_line = (-rel1 - s * edge).squaredNorm();
+    if (s < 0.0 && dist1 <= R2) {
+      if (obs[o1].convex) {
+        ++count[kCollideLeftVertex];
+        lines.push_back({Vec<2>::Zero(), Vec<2>(-rel1.y(), rel1.x()).normalized()});
+      } else {
+        ++count[kCollideLeftNonConvex];
+      }
+      continue;
+    }
+    if (s > 1.0 && dist2 <= R2) {
+      if (obs[o2].convex && det2(rel2, obs[o2].unit_dir) >= 0.0) {
+        ++count[kCollideRightVertex];
+        lines.push_back({Vec<2>::Zero(), Vec<2>(-rel2.y(), rel2.x()).normalized()});
+      } else {
+        ++count[kCollideRightSkipped];
+      }
+      continue;
+    }
+    if (s >= 0.0 && s < 1.0 && dist_line <= R2) {
+      ++count[kCollideEdge];
+      lines.push_back({Vec<2>::Zero(), -obs[o1].unit_dir});
+      continue;
+    }
+    Vec<2> left_dir, right_dir;
+    if (s < 0.0 && dist_line <= R2) {
+      if (!obs[o1].convex) {
+        ++count[kObliqueNonConvex];
+        continue;
+      }
+      ++count[kObliqueLeftVertex];
+      o2 = o1;
+      left_dir = rvo2_left_leg(rel1, radius);
+      right_dir = rvo2_right_leg(rel1, radius);
+    } else if (s > 1.0 && dist_line <= R2) {
+      if (!obs[o2].convex) {
+        ++count[kObliqueNonConvex];
+        continue;
+      }
+      ++count[kObliqueRightVertex];
+      o1 = o2;
+      left_dir = rvo2_left_leg(rel2, radius);
+      right_dir = rvo2_right_leg(rel2, radius);
+    } else {
+      if (obs[o1].convex) {
+        left_dir = rvo2_left_leg(rel1, radius);
+      } else {
+        ++count[kLeftLegNonConvex];
+        left_dir = -obs[o1].unit_dir;
+      }
+      if (obs[o2].convex) {
+        right_dir = rvo2_right_leg(rel2, radius);
+      } else {
+        ++count[kRightLegNonConvex];
+        right_dir = obs[o1].unit_dir;
+      }
+    }
+    bool left_foreign = false, right_foreign = false;
+    if (obs[o1].convex && det2(left_dir, -obs[obs[o1].prev].unit_dir) >= 0.0) {
+      ++count[kLeftLegForeign];
+      left_dir = -obs[obs[o1].prev].unit_dir;
+      left_foreign = true;
+    }
+    if (obs[o2].convex && det2(right_dir, obs[o2].unit_dir) <= 0.0) {
+      ++count[kRightLegForeign];
+      right_dir = obs[o2].unit_dir;
+      right_foreign = true;
+    }
+    const Vec<2> left_cutoff = inv * (obs[o1].point - pos), right_cutoff = inv * (obs[o2].point - pos);
+    const Vec<2> cutoff_vec = right_cutoff - left_cutoff;
+    const bool same = o1 == o2;
+    const double t = same ? 0.5 : (vel - left_cutoff).dot(cutoff_vec) / cutoff_vec.squaredNorm();
+    const double t_left = (vel - left_cutoff).dot(left_dir), t_right = (vel - right_cutoff).dot(right_dir);
+    if ((t < 0.0 && t_left < 0.0) || (same && t_left < 0.0 && t_right < 0.0)) {
+      ++count[kLeftCutoffCircle];
+      const Vec<2> w = (vel - left_cutoff).normalized();
+      lines.push_back({left_cutoff + radius * inv * w, Vec<2>(w.y(), -w.x())});
+      continue;
+    }
+    if (t > 1.0 && t_right < 0.0) {
+      ++count[kRightCutoffCircle];
+      const Vec<2> w = (vel - right_cutoff).normalized();
+      lines.push_back({right_cutoff + radius * inv * w, Vec<2>(w.y(), -w.x())});
+      continue;
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    const double d_cut = (t < 0.0 || t > 1.0 || same) ? inf : (vel - (left_cutoff + t * cutoff_vec)).squaredNorm();
+    const double d_left = t_left < 0.0 ? inf : (vel - (left_cutoff + t_left * left_dir)).squaredNorm();
+    const double d_right = t_right < 0.0 ? inf : (vel - (right_cutoff + t_right * right_dir)).squaredNorm();
+    if (d_cut <= d_left && d_cut <= d_right) {
+      ++count[kCutoffLine];
+      lines.push_back(rvo2_shifted(left_cutoff, -obs[o1].unit_dir, radius * inv));
+    } else if (d_left <= d_right) {
+      if (left_foreign) {
+        ++count[kForeignLegNoLine];
+        continue;
+      }
+      ++count[kLeftLeg];
+      lines.push_back(rvo2_shifted(left_cutoff, left_dir, radius * inv));
+    } else {
+      if (right_foreign) {
+        ++count[kForeignLegNoLine];
+        continue;
+      }
+      ++count[kRightLeg];
+      lines.push_back(rvo2_shifted(right_cutoff, -right_dir, radius * inv));
+    }
+  }
+  return lines;
+}
+
+// RVO2's linearProgram1: the optimum on line `no` within the disk and lines [0, no)
+bool rvo2_lp1(const std::vector<Rvo2Line>& lines, std::size_t no, double radius, const Vec<2>& opt, bool dir_opt,
+              Vec<2>& result) {
+  const Rvo2Line& l = lines[no];
+  const double dot = l.point.dot(l.direction), disc = dot * dot + radius * radius - l.point.squaredNorm();
+  if (disc < 0.0) return false;
+  double t_left = -dot - std::sqrt(disc), t_right = -dot + std::sqrt(disc);
+  for (std::size_t i = 0; i < no; ++i) {
+    const double denominator = det2(l.direction, lines[i].direction);
+    const double numerator = det2(lines[i].direction, l.point - lines[i].point);
+    if (std::abs(denominator) <= 1e-5) {  // RVO_EPSILON: parallel
+      if (numerator < 0.0) return false;
+      continue;
+    }
+    const double t = numerator / denominator;
+    if (denominator >= 0.0)
+      t_right = std::min(t_right, t);
+    else
+      t_left = std::max(t_left, t);
+    if (t_left > t_right) return false;
+  }
+  if (dir_opt)
+    result = l.point + (opt.dot(l.direction) > 0.0 ? t_right : t_left) * l.direction;
+  else
+    result = l.point + std::clamp(l.direction.dot(opt - l.point), t_left, t_right) * l.direction;
+  return true;
+}
+
+// RVO2's linearProgram2: returns the first line that failed (lines.size() if none)
+std::size_t rvo2_lp2(const std::vector<Rvo2Line>& lines, double radius, const Vec<2>& opt, bool dir_opt,
+                     Vec<2>& result) {
+  if (dir_opt)
+    result = radius * opt;
+  else
+    result = opt.squaredNorm() > radius * radius ? Vec<2>(radius * opt.normalized()) : opt;
+  for (std::size_t i = 0; i < lines.size(); ++i) {
+    if (det2(lines[i].direction, lines[i].point - result) > 0.0) {
+      const Vec<2> before = result;
+      if (!rvo2_lp1(lines, i, radius, opt, dir_opt, result)) {
+        result = before;
+        return i;
+      }
+    }
+  }
+  return lines.size();
+}
+
+// RVO2's linearProgram3: least largest violation of the lines past the hard first `hard`
+void rvo2_lp3(const std::vector<Rvo2Line>& lines, std::size_t hard, std::size_t begin, double radius, Vec<2>& result) {
+  double distance = 0.0;
+  for (std::size_t i = begin; i < lines.size(); ++i) {
+    if (det2(lines[i].direction, lines[i].point - result) <= distance) continue;
+    std::vector<Rvo2Line> proj(lines.begin(), lines.begin() + static_cast<std::ptrdiff_t>(hard));
+    for (std::size_t j = hard; j < i; ++j) {
+      Rvo2Line line;
+      const double determinant = det2(lines[i].direction, lines[j].direction);
+      if (std::abs(determinant) <= 1e-5) {
+        if (lines[i].direction.dot(lines[j].direction) > 0.0) continue;  // same direction
+        line.point = 0.5 * (lines[i].point + lines[j].point);
+      } else {
+        line.point = lines[i].point +
+                     (det2(lines[j].direction, lines[i].point - lines[j].point) / determinant) * lines[i].direction;
+      }
+      line.direction = (lines[j].direction - lines[i].direction).normalized();
+      proj.push_back(line);
+    }
+    const Vec<2> before = result;
+    if (rvo2_lp2(proj, radius, Vec<2>(-lines[i].direction.y(), lines[i].direction.x()), true, result) < proj.size())
+      result = before;
+    distance = det2(lines[i].direction, lines[i].point - result);
+  }
+}
+
+// the world RVO2 is given: its obstacle records, and the polygons (to keep states outside them)
+struct Rvo2World {
+  std::vector<Rvo2Vertex> vertices;
+  std::vector<std::vector<Vec<2>>> shapes;  ///< as added: polygons counter-clockwise, segments
+
+  void add(const std::vector<Vec<2>>& ccw) {
+    rvo2_add_obstacle(vertices, ccw);
+    shapes.push_back(ccw);
+  }
+  bool inside(const Vec<2>& x) const {
+    for (const auto& poly : shapes) {
+      if (poly.size() < 3) continue;
+      bool in = false;
+      for (std::size_t k = 0; k < poly.size(); ++k) {
+        const Vec<2>& a = poly[k];
+        const Vec<2>& b = poly[(k + 1) % poly.size()];
+        if ((a.y() > x.y()) != (b.y() > x.y()) && x.x() < a.x() + (x.y() - a.y()) / (b.y() - a.y()) * (b.x() - a.x()))
+          in = !in;
+      }
+      if (in) return true;
+    }
+    return false;
+  }
+};
+
+// ORCA's parameters in the comparison: RVO2's Blocks example (radius, max speed, horizons)
+constexpr double kBlocksRadius = 2.0, kBlocksSpeed = 2.0, kBlocksTau = 5.0, kBlocksTauObst = 5.0;
+
+struct Rvo2Comparison {
+  long compared = 0, infeasible = 0, obstacles_infeasible = 0, arrived_neighbour = 0, flat = 0;
+  double max_difference = 0.0;             ///< max |v - v_RVO2| over feasible programs [m/s]
+  double max_difference_infeasible = 0.0;  ///< the same over infeasible ones [m/s]
+  double max_line_difference = 0.0;        ///< max over obstacle lines of |n - n'| + |b - b'|
+  Rvo2Counts cases{};
+};
+
+// The largest violation of lines [from, end) by v [m/s] (RVO2's det(direction, point - v)).
+double largest_violation(const std::vector<Rvo2Line>& lines, std::size_t from, const Vec<2>& v) {
+  double worst = 0.0;
+  for (std::size_t k = from; k < lines.size(); ++k)
+    worst = std::max(worst, det2(lines[k].direction, lines[k].point - v));
+  return worst;
+}
+
+// ftnav's obstacle half-spaces (solvers/orca_obstacles.hpp) against RVO2's lines as half-planes
+// n . v >= n . point, n the direction turned by +90 degrees: the same lines in the same order.
+void compare_obstacle_lines(const Scenario& s, const ObstacleMap& map, const orca::ObstacleLoops& loops,
+                            const Vec<2>& x, const Vec<2>& v, const std::vector<Rvo2Line>& rvo2,
+                            Rvo2Comparison& out) {
+  orca::ObstacleScratch<2> scratch;
+  std::vector<HalfSpace<2>> h;
+  orca::obstacle_half_spaces<2>(s, map, loops, x, v, {kBlocksRadius, kBlocksSpeed, kBlocksTauObst, s.params.dt},
+                                scratch, h);
+  ASSERT_EQ(h.size(), rvo2.size()) << "at (" << x.x() << ", " << x.y() << ")";
+  for (std::size_t k = 0; k < h.size(); ++k) {
+    const Vec<2> n(-rvo2[k].direction.y(), rvo2[k].direction.x());
+    const double d = (h[k].n - n).norm() + std::abs(h[k].b - n.dot(rvo2[k].point));
+    out.max_line_difference = std::max(out.max_line_difference, d);
+    ASSERT_LE(d, 1e-9) << "line " << k << " at (" << x.x() << ", " << x.y() << ")";
+  }
+}
+
+// ftnav's velocities v at state st against RVO2's, restated, for every agent that has not
+// arrived and has no arrived neighbour (ftnav's arrived agents are obstacles; RVO2 has none)
+// (in infeasible programs whose optimum is flat, where velocities far apart are as good, the
+// least largest violations are compared instead, and the velocities to 1e-6); and ftnav's
+// obstacle half-spaces against RVO2's lines. Over 80 lines: RVO2's computeNewVelocity and the
+// checks in one reading order.
+void compare_with_rvo2(const Scenario& s, const ObstacleMap& map, const State& st, std::span<const double> v,
+                       const Rvo2World& world, Rvo2Comparison& out) {
+  const std::size_t n = s.N();
+  const orca::ObstacleLoops loops(s.obstacles);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (st.arrived[i]) continue;
+    const Vec<2> x_i(st.x[2 * i], st.x[2 * i + 1]), v_i(st.v[2 * i], st.v[2 * i + 1]);
+    std::vector<std::pair<double, std::size_t>> near;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double d2 = (Vec<2>(st.x[2 * j], st.x[2 * j + 1]) - x_i).squaredNorm();
+      if (j != i && d2 < 15.0 * 15.0) near.push_back({d2, j});
+    }
+    std::sort(near.begin(), near.end());
+    if (near.size() > 10) near.resize(10);
+    if (std::any_of(near.begin(), near.end(), [&](const auto& p) { return st.arrived[p.second] != 0; })) {
+      ++out.arrived_neighbour;
+      continue;
+    }
+    Rvo2Counts cases{};
+    std::vector<Rvo2Line> lines =
+        rvo2_obstacle_lines(world.vertices, x_i, v_i, kBlocksRadius, kBlocksTauObst, kBlocksSpeed, cases);
+    const std::size_t hard = lines.size();
+    compare_obstacle_lines(s, map, loops, x_i, v_i, lines, out);
+    if (::testing::Test::HasFatalFailure()) return;
+    for (const auto& [d2, j] : near) {
+      const Vec<2> p = Vec<2>(st.x[2 * j], st.x[2 * j + 1]) - x_i;
+      lines.push_back(rvo2_line(p, Vec<2>(v_i - Vec<2>(st.v[2 * j], st.v[2 * j + 1])), v_i, 2.0 * kBlocksRadius,
+                                kBlocksTau, s.params.dt));
+    }
+    const Vec<2> to_goal = Vec<2>(st.target[2 * i], st.target[2 * i + 1]) - x_i;
+    const double dist = to_goal.norm();
+    const Vec<2> v_pref =
+        dist > 0.0 ? Vec<2>((std::min(kBlocksSpeed, dist / s.params.dt) / dist) * to_goal) : Vec<2>::Zero();
+    Vec<2> rvo2;
+    const std::size_t fail = rvo2_lp2(lines, kBlocksSpeed, v_pref, false, rvo2);
+    if (fail < hard) {  // RVO2 then keeps a velocity that leaves an obstacle line; ftnav relaxes all
+      ++out.obstacles_infeasible;
+      continue;
+    }
+    const bool feasible = fail == lines.size();
+    if (!feasible) {
+      ++out.infeasible;
+      rvo2_lp3(lines, hard, fail, kBlocksSpeed, rvo2);
+    }
+    const Vec<2> mine(v[2 * i], v[2 * i + 1]);
+    const double difference = (mine - rvo2).norm();
+    double& largest = feasible ? out.max_difference : out.max_difference_infeasible;
+    largest = std::max(largest, difference);
+    std::ostringstream where;
+    where << "t " << st.t << " agent " << i << " at (" << x_i.x() << ", " << x_i.y() << ") v (" << v_i.x() << ", "
+          << v_i.y() << "): ftnav (" << mine.x() << ", " << mine.y() << "), RVO2 (" << rvo2.x() << ", " << rvo2.y()
+          << ")";
+    if (feasible || difference <= 1e-9) {
+      ASSERT_LE(difference, 1e-9) << where.str();
+    } else {
+      // a flat optimum: as small a largest violation of the agents' lines, every obstacle line met
+      ++out.flat;
+      ASSERT_NEAR(largest_violation(lines, hard, mine), largest_violation(lines, hard, rvo2), 1e-9) << where.str();
+      const std::vector<Rvo2Line> obstacle_lines(lines.begin(), lines.begin() + static_cast<std::ptrdiff_t>(hard));
+      ASSERT_LE(largest_violation(obstacle_lines, 0, mine), 1e-9) << where.str();
+      ASSERT_LE(difference, 1e-6) << where.str();
+    }
+    for (int c = 0; c < kCaseCount; ++c) out.cases[c] += cases[c];
+    ++out.compared;
+  }
+}
+
+// Agent-steps of a run measured against the obstacles: centres inside one, closer to one than
+// the agent's radius (a collision) and than the obstacle clearance r_i + m; the least distance
+// less clearance [m].
+struct ObstacleTally {
+  long inside = 0, in_contact = 0, below_clearance = 0;
+  double min_clearance = std::numeric_limits<double>::infinity();
+
+  void measure(const Scenario& s, const ObstacleMap& map, const State& st) {
+    const std::size_t dim = static_cast<std::size_t>(s.dimension);
+    for (std::size_t i = 0; i < s.N(); ++i) {
+      const ObstacleContact c = map.nearest(&st.x[i * dim], 1e6);
+      inside += c.distance < 0.0;
+      in_contact += c.distance < s.radius_of(i);
+      below_clearance += c.distance < s.obstacle_clearance(i);
+      min_clearance = std::min(min_clearance, c.distance - s.obstacle_clearance(i));
+    }
+  }
+  void print(const Summary& out) const {
+    std::cout << "  " << out.scenario << ": " << out.arrived << "/" << out.agents << " arrived (" << out.stop_reason
+              << ", t " << out.t_final << " s), collisions " << out.counters.collisions << ", safety violations "
+              << out.counters.safety_violations << ", min clearance " << out.min_clearance
+              << " m, infeasible programs " << out.control.infeasible_events << "; against obstacles (agent-steps): "
+              << "centres inside " << inside << ", collisions " << in_contact << ", below clearance "
+              << below_clearance << ", min clearance " << min_clearance << " m\n";
+  }
+};
+
+// RVO2's Blocks example (examples/Blocks.cc): four square blocks, 100 agents in four 5 x 5 groups
+// at (+-(55 + 10 i), +-(55 + 10 j)), each to -start.
+std::vector<std::vector<Vec<2>>> blocks() {
+  return {{{-10, 40}, {-40, 40}, {-40, 10}, {-10, 10}},
+          {{10, 40}, {10, 10}, {40, 10}, {40, 40}},
+          {{10, -40}, {40, -40}, {40, -10}, {10, -10}},
+          {{-10, -40}, {-10, -10}, {-40, -10}, {-40, -40}}};
+}
+
+nlohmann::json polygon_json(const std::vector<Vec<2>>& vs) {
+  nlohmann::json pts = nlohmann::json::array();
+  for (const Vec<2>& p : vs) pts.push_back({p.x(), p.y()});
+  return pts;
+}
+
+nlohmann::json blocks_document() {
+  nlohmann::json agents = nlohmann::json::array(), obstacles = nlohmann::json::array();
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (const double sx : {1.0, -1.0})
+        for (const double sy : {1.0, -1.0}) {
+          const double x = sx * (55.0 + 10.0 * i), y = sy * (55.0 + 10.0 * j);
+          agents.push_back({{"start", {x, y}}, {"goal", {-x, -y}}});
+        }
+  for (const auto& b : blocks()) obstacles.push_back({{"polygon", polygon_json(b)}});
+  // ORCA's planning radii are RVO2's 2 m (radius, obstacle_radius); d_c > 2 r needs r < 2
+  return {{"name", "rvo2-blocks"}, {"dimension", 2}, {"workspace", {{"none", nlohmann::json::object()}}},
+          {"r", 1.9}, {"d_c", 4.0}, {"dt", 0.25}, {"t_end", 700.0}, {"goal_tolerance", 0.01}, {"fence", false},
+          {"controller", "orca"},
+          {"options", {{"radius", kBlocksRadius}, {"obstacle_radius", kBlocksRadius}, {"neighbor_dist", 15},
+                       {"max_neighbors", 10}, {"time_horizon", kBlocksTau}, {"time_horizon_obst", kBlocksTauObst},
+                       {"max_speed", kBlocksSpeed}}},
+          {"agents", agents}, {"obstacles", obstacles}};
+}
+
+// A point near one of the world's shapes and outside every polygon: a point of its boundary (a
+// vertex one time in three) moved up to 3.5 m (RVO2's radius 2 plus 1.5) in a random direction.
+Vec<2> near_a_shape(Random& rng, const Rvo2World& world) {
+  for (;;) {
+    const auto& shape = world.shapes[rng.bits() % world.shapes.size()];
+    const std::size_t k = rng.bits() % shape.size();
+    const Vec<2>& a = shape[k];
+    const Vec<2>& b = shape[(k + 1) % shape.size()];
+    const Vec<2> on = rng.bits() % 3 == 0 ? a : Vec<2>(a + rng.uniform() * (b - a));
+    const Vec<2> x = on + uniform_in_ball<2>(rng, 3.5);
+    if (!world.inside(x)) return x;
+  }
+}
+
+// ftnav's velocities at a state made by hand
+std::vector<double> orca_velocities(const Scenario& s, const ObstacleMap& map, const Controller& c, State& st) {
+  test::Surroundings env;
+  env.index(s, st);  // targets: the goals
+  std::vector<double> v(st.x.size(), 0.0);
+  ControlStats stats;
+  auto ws = c.make_workspace(s);
+  c.compute({s, st, env.nb, env.grid, false, map}, ws.get(), v, stats);
+  return v;
+}
+
+// Moves `count` agents of st that have not arrived near random shapes, with random velocities
+// (speed <= max_speed, as RVO2's velocities are).
+void perturb(Random& rng, const Rvo2World& world, std::size_t count, State& st) {
+  const std::size_t n = st.arrived.size();
+  for (std::size_t c = 0; c < count; ++c) {
+    const std::size_t i = rng.bits() % n;
+    if (st.arrived[i]) continue;
+    const Vec<2> x = near_a_shape(rng, world), v = uniform_in_ball<2>(rng, kBlocksSpeed);
+    st.x[2 * i] = x.x();
+    st.x[2 * i + 1] = x.y();
+    st.v[2 * i] = v.x();
+    st.v[2 * i + 1] = v.y();
+  }
+}
+
+void print_cases(const Rvo2Comparison& c, const char* what) {
+  std::cout << "  " << what << ": compared " << c.compared << " velocities, max |v - v_RVO2| " << c.max_difference
+            << " m/s; " << c.infeasible << " infeasible programs: max |v - v_RVO2| " << c.max_difference_infeasible
+            << " m/s (" << c.flat << " flat optima); obstacle lines: max |n - n'| + |b - b'| "
+            << c.max_line_difference << "; skipped " << c.arrived_neighbour << " with an arrived neighbour, "
+            << c.obstacles_infeasible << " whose obstacle lines alone were infeasible\n";
+  for (int k = 0; k < kCaseCount; ++k) std::cout << "    " << kCaseNames[k] << ": " << c.cases[k] << "\n";
+}
+
+// The Blocks run: every second step the run's state, and every fifth step that state with 20
+// agents moved near the blocks with random velocities (collisions, oblique views, covered edges).
+// Measured: velocities within 2e-12 m/s of RVO2's restated (4.5e-11 in infeasible programs),
+// obstacle lines within 7e-16; all 100 arrive (658 s: the crossing at the centre jams, RVO2's
+// example perturbs the preferred velocities, here they are not); no centre comes closer to a
+// block than the 2 m planned with (0.1 m inside the clearance r + m = 2.1 m, since obstacle_radius
+// is RVO2's 2, not the default 2.1); 351 agent-steps with a pair closer than 2r = 3.8 m, ORCA's
+// fallback in the jam (50001 infeasible programs).
+TEST(OrcaObstacles, VelocitiesAreRvo2sOnTheBlocks) {
+  const Scenario s = scenario_from_json(blocks_document(), "test");
+  Rvo2World world;
+  for (const auto& b : blocks()) world.add(b);
+  const ObstacleMap map(s);
+  const auto controller = make_controller("orca", s, "test");
+  Simulation sim(s, "orca");
+  Random rng(41);
+  Rvo2Comparison run, perturbed;
+  ObstacleTally tally;
+  while (!sim.stopped()) {
+    const State& st = sim.state();
+    tally.measure(s, map, st);
+    if (st.steps % 2 == 0) compare_with_rvo2(s, map, st, sim.state().velocity, world, run);
+    if (st.steps % 5 == 0) {
+      State moved = st;
+      perturb(rng, world, 20, moved);
+      compare_with_rvo2(s, map, moved, orca_velocities(s, map, *controller, moved), world, perturbed);
+    }
+    if (::testing::Test::HasFatalFailure()) return;
+    sim.step();
+  }
+  const Summary out = sim.summary();
+  print_cases(run, "the run");
+  print_cases(perturbed, "perturbed states");
+  tally.print(out);
+  EXPECT_GT(run.compared, 10000);
+  EXPECT_GT(perturbed.compared, 10000);
+  // Every case but those of non-convex vertices (the blocks are convex) and the right vertex's
+  // collision: at a right angle, a centre within R of B past the edge's end is outside the next
+  // edge too, which takes it (as its left vertex).
+  for (int k = 0; k < kCaseCount; ++k) {
+    if (k != kCollideLeftNonConvex && k != kObliqueNonConvex && k != kLeftLegNonConvex && k != kRightLegNonConvex &&
+        k != kCollideRightVertex) {
+      EXPECT_GT(run.cases[k] + perturbed.cases[k], 0) << kCaseNames[k];
+    }
+  }
+}
+
+// Non-convex vertices (a notch and an L, the L given clockwise), a segment and the blocks:
+// random states of 10 agents near them. Every case of RVO2's obstacle loop is reached
+// (measured: each at least 63 times in 40000 velocities). RVO2's tree might split an edge of
+// the L or the notch where another edge's line crosses it; the comparison is of the lines
+// RVO2 builds for whole edges.
+TEST(OrcaObstacles, VelocitiesAreRvo2sAtNonConvexVerticesAndSegments) {
+  const std::vector<Vec<2>> notch = {{100, 60}, {130, 60}, {130, 70}, {115, 66}, {100, 70}};
+  const std::vector<Vec<2>> ell = {{100, 0}, {120, 0}, {120, 6}, {106, 6}, {106, 20}, {100, 20}};
+  const std::vector<Vec<2>> segment = {{100, -30}, {120, -26}};
+  nlohmann::json doc = blocks_document();
+  doc["obstacles"].push_back({{"polygon", polygon_json(notch)}});
+  doc["obstacles"].push_back({{"polygon", polygon_json(std::vector<Vec<2>>(ell.rbegin(), ell.rend()))}});  // clockwise
+  doc["obstacles"].push_back({{"segment", polygon_json(segment)}});
+  nlohmann::json agents = nlohmann::json::array();
+  for (int k = 0; k < 10; ++k) agents.push_back({{"start", {300.0 + 10 * k, 0.0}}, {"goal", {300.0 + 10 * k, 50.0}}});
+  doc["agents"] = agents;
+  const Scenario s = scenario_from_json(doc, "test");
+  Rvo2World world;
+  for (const auto& b : blocks()) world.add(b);
+  world.add(notch);
+  world.add(ell);
+  world.add(segment);
+  const ObstacleMap map(s);
+  const auto controller = make_controller("orca", s, "test");
+  Simulation sim(s, "orca");
+  Random rng(42);
+  Rvo2Comparison out;
+  for (int trial = 0; trial < 4000; ++trial) {
+    State st = sim.state();
+    perturb(rng, world, 40, st);  // moves most of the 10 agents
+    compare_with_rvo2(s, map, st, orca_velocities(s, map, *controller, st), world, out);
+    if (::testing::Test::HasFatalFailure()) return;
+  }
+  print_cases(out, "random states");
+  EXPECT_GT(out.compared, 20000);
+  for (int k = 0; k < kCaseCount; ++k) EXPECT_GT(out.cases[k], 0) << kCaseNames[k];
+}
+
+// --- obstacles: runs ------------------------------------------------------------------------
+
+Summary run_with_tally(const Scenario& s, ObstacleTally& tally) {
+  const ObstacleMap map(s);
+  Simulation sim(s, "orca");
+  tally.measure(s, map, sim.state());
+  while (sim.step()) tally.measure(s, map, sim.state());
+  const Summary out = sim.summary();
+  tally.print(out);
+  return out;
+}
+
+// A doorway: a wall of two polygons across a box workspace leaves a gap of 4 m; a pillar (a
+// circle) and a segment stand on the way. Six agents on each side swap through the gap, routed
+// through it (visibility routing; ORCA alone would hold those facing the wall against it).
+// Measured: all arrive (37.3 s); against the obstacles no centre inside, no agent-step below
+// the obstacle clearance (least margin 3.2e-7 m: the obstacle lines are hard and the programs
+// whose agents' lines were infeasible, 1218, kept them); between agents, 304 agent-steps below
+// d_c (least clearance -3.4e-3 m) from those infeasible programs, no collision.
+TEST(OrcaObstacles, DoorwayWithPolygons) {
+  nlohmann::json agents = nlohmann::json::array();
+  for (int k = 0; k < 6; ++k) {
+    const double x = -5.0 + 2.0 * k;
+    agents.push_back({{"start", {x, 9.0}}, {"goal", {x, -9.0}}});
+    agents.push_back({{"start", {x + 1.0, -9.0}}, {"goal", {x + 1.0, 9.0}}});
+  }
+  const nlohmann::json doc = {
+      {"name", "doorway"}, {"dimension", 2},
+      {"workspace", {{"box", {{"min", {-15.0, -12.0}}, {"max", {15.0, 12.0}}}}}},
+      {"r", 0.5}, {"d_c", 1.2}, {"dt", 0.05}, {"t_end", 200.0}, {"goal_tolerance", 0.01}, {"fence", false},
+      {"controller", "orca"}, {"options", {{"time_horizon", 5.0}, {"time_horizon_obst", 2.0}}},
+      {"routing", "visibility"}, {"agents", agents},
+      {"obstacles",
+       {{{"polygon", {{-15.0, -0.5}, {-2.0, -0.5}, {-2.0, 0.5}, {-15.0, 0.5}}}, {"label", "wall left"}},
+        {{"polygon", {{2.0, 0.5}, {2.0, -0.5}, {15.0, -0.5}, {15.0, 0.5}}}, {"label", "wall right"}},
+        {{"circle", {{"center", {5.0, 5.0}}, {"radius", 1.0}}}, {"label", "pillar"}},
+        {{"segment", {{-6.0, -5.0}, {-3.0, -6.0}}}, {"label", "bench"}}}}};
+  ObstacleTally tally;
+  const Summary out = run_with_tally(scenario_from_json(doc, "test"), tally);
+  EXPECT_EQ(tally.inside, 0);
+  EXPECT_EQ(tally.in_contact, 0);
+  EXPECT_EQ(tally.below_clearance, 0);
+  EXPECT_TRUE(out.all_arrived);
+  EXPECT_EQ(out.counters.collisions, 0);
+  // ORCA's fallback gives no guarantee between agents: what the run shows, not a bound
+  std::cout << "  between agents and against obstacles: " << out.counters.safety_violations << " safety violations\n";
+}
+
+// 3D: two agents swap past a sphere and a box a little off their way, in a box workspace: they
+// go round both and keep the obstacle clearance (measured: least margin 6.5e-5 m). A box is
+// its nearest point: an agent heading straight at a face sees that point dead ahead and stops
+// in front of it (ORCA's symmetric case, as before a static disk), so the ways here graze an
+// edge of the box.
+TEST(OrcaObstacles, SphereAndBoxIn3D) {
+  const nlohmann::json doc = {
+      {"name", "3d-obstacles"}, {"dimension", 3},
+      {"workspace", {{"box", {{"min", {-20.0, -10.0, -10.0}}, {"max", {20.0, 10.0, 10.0}}}}}},
+      {"r", 0.5}, {"d_c", 1.2}, {"dt", 0.05}, {"t_end", 60.0}, {"goal_tolerance", 0.01}, {"fence", false},
+      {"agents", {{{"start", {-15.0, 0.0, 0.0}}, {"goal", {15.0, 0.0, 0.0}}},
+                  {{"start", {15.0, -0.2, 0.2}}, {"goal", {-15.0, -0.2, 0.2}}}}},
+      {"obstacles",
+       {{{"sphere", {{"center", {-5.0, 0.4, 0.1}}, {"radius", 2.0}}}},
+        {{"box", {{"min", {4.0, 0.3, -1.0}}, {"max", {6.0, 3.0, 1.5}}}}}}}};
+  ObstacleTally tally;
+  const Summary out = run_with_tally(scenario_from_json(doc, "test"), tally);
+  EXPECT_EQ(tally.inside, 0);
+  EXPECT_EQ(tally.below_clearance, 0);
+  EXPECT_TRUE(out.all_arrived);
+  EXPECT_EQ(out.counters.collisions, 0);
 }
 
 }  // namespace
