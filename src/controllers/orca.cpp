@@ -74,7 +74,7 @@ struct OrcaOptions {
                                     ///< the larger, the longer the running time
   double time_horizon = 10.0;       ///< tau against kinetic agents [s], > 0: velocities are
                                     ///< safe for this long; the larger, the earlier agents react
-  double time_horizon_obst = 10.0;  ///< tau against static agents [s], > 0
+  double time_horizon_obst = 10.0;  ///< tau against static agents and obstacles [s], > 0
   double max_speed = 2.0;           ///< speed limit [m/s], >= 0
   double pref_speed = 2.0;          ///< preferred speed [m/s], in [0, max_speed]; max_speed
                                     ///< unless given (RVO2's Circle example uses 1)
@@ -260,7 +260,7 @@ ControllerInfo controller_orca() {
           {O::number("neighbor_dist", "15", 0.0, 1e6, "[m] kinetic neighbours are searched this far"),
            O::number("max_neighbors", "10", 0.0, 1e6, "at most this many nearest kinetic neighbours (whole number)"),
            O::number("time_horizon", "10", 1e-6, 1e6, "[s] tau against kinetic agents"),
-           O::number("time_horizon_obst", "10", 1e-6, 1e6, "[s] tau against static agents"),
+           O::number("time_horizon_obst", "10", 1e-6, 1e6, "[s] tau against static agents and obstacles"),
            O::number("max_speed", "2", 0.0, 1e6, "[m/s] speed limit"),
            O::number("pref_speed", "max_speed", 0.0, 1e6, "[m/s] preferred speed")
                .at_most("max_speed", [](const Scenario& s) {
