@@ -1213,5 +1213,38 @@ TEST(OrcaObstacles, SphereAndBoxIn3D) {
   EXPECT_EQ(out.counters.collisions, 0);
 }
 
+
+// A centre inside a polygon or a box (which RVO2 does not handle: it sees no edge from inside):
+// the line through 0 across the nearest edge's (face's) outward normal, so an agent whose goal
+// lies deeper does not go deeper, even with a neighbour coming in behind it.
+TEST(OrcaObstacles, InsideAnObstacleGoesNoDeeper) {
+  const nlohmann::json doc = {
+      {"name", "inside"}, {"dimension", 2}, {"workspace", {{"none", nlohmann::json::object()}}},
+      {"r", 0.5}, {"d_c", 1.2}, {"dt", 0.05}, {"t_end", 10.0}, {"fence", false}, {"controller", "orca"},
+      {"agents", {{{"start", {-20.0, 0.0}}, {"goal", {-20.0, 5.0}}}, {{"start", {-30.0, 0.0}}, {"goal", {-30.0, 5.0}}},
+                  {{"start", {-40.0, 0.0}}, {"goal", {-40.0, 5.0}}}}},
+      {"obstacles", {{{"polygon", {{0.0, 0.0}, {10.0, 0.0}, {10.0, 10.0}, {0.0, 10.0}}}},
+                     {{"box", {{"min", {20.0, 0.0}}, {"max", {30.0, 10.0}}}}}}}};
+  const Scenario s = scenario_from_json(doc, "test");
+  const ObstacleMap map(s);
+  const auto controller = make_controller("orca", s, "test");
+  // agent 0 inside the polygon near its edge x = 0, agent 1 inside the box near x = 20, both
+  // steering deeper (+x); agent 2 just outside the polygon, coming in at agent 0 from the left
+  State st;
+  st.x = {1.0, 5.0, 21.0, 5.0, -0.2, 5.0};
+  st.v = {0.0, 0.0, 0.0, 0.0, 2.0, 0.0};
+  st.arrived.assign(3, 0);
+  test::Surroundings env;
+  env.index(s, st);
+  st.target = {9.0, 5.0, 29.0, 5.0, 9.0, 5.0};
+  std::vector<double> v(6, 0.0);
+  ControlStats stats;
+  auto ws = controller->make_workspace(s);
+  controller->compute({s, st, env.nb, env.grid, false, map}, ws.get(), v, stats);
+  EXPECT_LE(v[0], 1e-12) << "inside the polygon: deeper along +x";
+  EXPECT_LE(v[2], 1e-12) << "inside the box: deeper along +x";
+  for (const double c : v) EXPECT_TRUE(std::isfinite(c));
+}
+
 }  // namespace
 }  // namespace ftnav
