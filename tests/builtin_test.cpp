@@ -69,6 +69,9 @@ TEST(Builtin, EveryListedBuiltinResolves) {
     if (name == "circle-N") name = "circle-4";
     if (name == "random-N") name = "random-4";
     if (name == "random-N-SEED") name = "random-4-9";
+    // the families with obstacles: N agents (and a seed)
+    if (name.ends_with("-N-SEED")) name = name.substr(0, name.size() - 7) + "-10-3";
+    if (name.ends_with("-N")) name = name.substr(0, name.size() - 2) + "-10";
     EXPECT_NO_THROW(resolve_scenario(name)) << name;
     EXPECT_FALSE(b.summary.empty()) << name;
   }

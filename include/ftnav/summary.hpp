@@ -18,7 +18,7 @@ struct AgentOutcome {
   double radius = 0.0;  ///< r_i [m]
   double settling_bound = 0.0;  ///< [s] settling_time() of its start: when the nominal law alone arrives
                                 ///< (along its route's length, where it has route points)
-  std::vector<double> route;    ///< (P x dimension) the route points it steered through [m]
+  std::vector<double> route{};  ///< (P x dimension) the route points it steered through [m]
 };
 
 /// The time the finite-time law v = -k1 ||e||^(alpha-1) e takes from an error e0 to the goal

@@ -264,7 +264,8 @@ ControllerInfo controller_orca() {
            O::number("max_speed", "2", 0.0, 1e6, "[m/s] speed limit"),
            O::number("pref_speed", "max_speed", 0.0, 1e6, "[m/s] preferred speed")
                .at_most("max_speed", [](const Scenario& s) {
-                 const auto& m = s.options.contains("max_speed") ? s.options["max_speed"] : nlohmann::json(2.0);
+                 const nlohmann::json& opt = options_for(s, "orca");
+                 const auto& m = opt.contains("max_speed") ? opt["max_speed"] : nlohmann::json(2.0);
                  return m.is_number() ? m.get<double>() : 2.0;
                }),
            O::number("radius", "d_c / 2", 1e-6, 1e6, "[m] the radius ORCA plans with"),
