@@ -2,21 +2,27 @@
 # The README's results command: every controller on every suite case (ftnav suite all), the
 # table written to docs/results/ and spliced into README.md between the results markers; then
 # the speed-limited controllers at one speed limit (ftnav suite matched) into
-# docs/results/matched/ and between the matched markers.
-# Takes about 30 minutes on 2 cores. Usage: scripts/results.sh [CONTROLLERS]
+# docs/results/matched/ and between the matched markers; then every controller among obstacles
+# (ftnav suite obstacles) into docs/results/obstacles/ and between the obstacles markers.
+# Takes about 30 minutes on 2 cores. Usage: scripts/results.sh [CONTROLLERS] [PARTS]
+# (PARTS: a comma-separated subset of results,matched,obstacles; default all three)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 controllers="${1:-lbf-paper,gradient,lbf,orca,cbf-qp,apf}"
 scripts/setup.sh
 scripts/build.sh
 ftnav=build/release/apps/ftnav
-"$ftnav" suite all --controllers "$controllers" --out docs/results
-"$ftnav" suite matched --controllers lbf,orca,cbf-qp,apf --out docs/results/matched
+parts="${2:-results,matched,obstacles}"
+has() { [[ ",$parts," == *",$1,"* ]]; }
+if has results; then "$ftnav" suite all --controllers "$controllers" --out docs/results; fi
+if has matched; then "$ftnav" suite matched --controllers lbf,orca,cbf-qp,apf --out docs/results/matched; fi
+if has obstacles; then "$ftnav" suite obstacles --controllers "$controllers" --out docs/results/obstacles; fi
 machine="Machine: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores;"\
 " ftnav $("$ftnav" --version | cut -d' ' -f2), commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)."
-for part in results matched; do
+for part in results matched obstacles; do
+  has "$part" || continue
   dir=docs/results
-  [ "$part" = matched ] && dir=docs/results/matched
+  [ "$part" = results ] || dir=docs/results/$part
   { echo "$machine"; echo; cat "$dir/table.md"; } > "$dir/README-table.md"
   /usr/bin/python3 - "$part" "$dir/README-table.md" <<'PY'
 import re, sys
@@ -30,4 +36,4 @@ open("README.md.tmp", "w").write(new)
 PY
   mv README.md.tmp README.md
 done
-echo "results: docs/results/table.md, docs/results/matched/table.md, README.md updated"
+echo "results: docs/results/{,matched/,obstacles/}table.md ($parts), README.md updated"
