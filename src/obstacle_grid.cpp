@@ -9,27 +9,20 @@
 
 namespace ftnav {
 
-void ObstacleMap::bin_parts(double widest) {
-  const std::size_t np = parts_.size();
-  if (np == 0) return;
+void ObstacleMap::part_box(const Part& p, double* lo, double* hi) const {
+  for (int k = 0; k < dim_; ++k) {
+    lo[k] = p.kind == Part::kBall ? p.a[k] - p.radius : std::min(p.a[k], p.b[k]);
+    hi[k] = p.kind == Part::kBall ? p.a[k] + p.radius : std::max(p.a[k], p.b[k]);
+  }
+}
+
+void ObstacleMap::size_cells(double widest) {
   // the bounding box of every part
   double lo[3], hi[3];
   for (int k = 0; k < dim_; ++k) {
     lo[k] = std::numeric_limits<double>::infinity();
     hi[k] = -lo[k];
   }
-  auto part_box = [&](const Part& p, double* plo, double* phi) {
-    for (int k = 0; k < dim_; ++k) {
-      if (p.kind == Part::kBall) {
-        plo[k] = p.a[k] - p.radius;
-        phi[k] = p.a[k] + p.radius;
-      } else {
-        plo[k] = std::min(p.a[k], p.b[k]);
-        phi[k] = std::max(p.a[k], p.b[k]);
-      }
-    }
-  };
-  double volume_per_part = 1.0;
   for (const Part& p : parts_) {
     double plo[3], phi[3];
     part_box(p, plo, phi);
@@ -43,50 +36,60 @@ void ObstacleMap::bin_parts(double widest) {
   // obstacles), at most 2^22 cells
   double volume = 1.0;
   for (int k = 0; k < dim_; ++k) volume *= std::max(hi[k] - lo[k], 1e-9);
-  volume_per_part = volume / static_cast<double>(np);
-  h_ = std::clamp(std::pow(volume_per_part, 1.0 / dim_), 1e-6, widest);
+  h_ = std::clamp(std::pow(volume / static_cast<double>(parts_.size()), 1.0 / dim_), 1e-6, widest);
   for (;;) {
     double cells = 1.0;
     for (int k = 0; k < dim_; ++k) cells *= std::floor((hi[k] - lo[k]) / h_) + 1.0;
     if (cells <= double(1 << 22)) break;
     h_ *= 2.0;
   }
-  std::size_t total = 1;
   for (int k = 0; k < 3; ++k) {
     lo_[k] = k < dim_ ? lo[k] : 0.0;
     cells_[k] = k < dim_ ? static_cast<std::int64_t>(std::floor((hi[k] - lo[k]) / h_)) + 1 : 1;
-    total *= static_cast<std::size_t>(cells_[k]);
   }
-  // two passes over each part's cells: count, then fill (a counting sort by cell)
+}
+
+template <class F>
+void ObstacleMap::for_each_cell_of(std::uint32_t part, F&& f) const {
+  const Part& p = parts_[part];
   const double half_diagonal = 0.5 * h_ * std::sqrt(static_cast<double>(dim_)) * (1.0 + 1e-9);
-  auto each_cell = [&](std::uint32_t part, auto&& f) {
-    const Part& p = parts_[part];
-    double plo[3], phi[3];
-    part_box(p, plo, phi);
-    std::int64_t c0[3] = {0, 0, 0}, c1[3] = {0, 0, 0};
-    for (int k = 0; k < dim_; ++k) {
-      c0[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((plo[k] - lo_[k]) / h_)), 0, cells_[k] - 1);
-      c1[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((phi[k] - lo_[k]) / h_)), 0, cells_[k] - 1);
-    }
-    std::int64_t c[3];
-    for (c[2] = c0[2]; c[2] <= c1[2]; ++c[2])
-      for (c[1] = c0[1]; c[1] <= c1[1]; ++c[1])
-        for (c[0] = c0[0]; c[0] <= c1[0]; ++c[0]) {
-          if (p.kind != Part::kArea && p.kind != Part::kBox) {
-            double centre[3] = {0, 0, 0};
-            for (int k = 0; k < dim_; ++k) centre[k] = lo_[k] + (static_cast<double>(c[k]) + 0.5) * h_;
-            if (unsigned_distance(part, centre) > half_diagonal) continue;
-          }
-          f(static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0] + c[0]));
+  double plo[3], phi[3];
+  part_box(p, plo, phi);
+  std::int64_t c0[3] = {0, 0, 0}, c1[3] = {0, 0, 0};
+  for (int k = 0; k < dim_; ++k) {
+    c0[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((plo[k] - lo_[k]) / h_)), 0, cells_[k] - 1);
+    c1[k] = std::clamp<std::int64_t>(static_cast<std::int64_t>(std::floor((phi[k] - lo_[k]) / h_)), 0, cells_[k] - 1);
+  }
+  std::int64_t c[3];
+  for (c[2] = c0[2]; c[2] <= c1[2]; ++c[2])
+    for (c[1] = c0[1]; c[1] <= c1[1]; ++c[1])
+      for (c[0] = c0[0]; c[0] <= c1[0]; ++c[0]) {
+        // a box or an area fills its bounding box; another part only the cells it comes near
+        if (p.kind != Part::kArea && p.kind != Part::kBox) {
+          double centre[3] = {0, 0, 0};
+          for (int k = 0; k < dim_; ++k) centre[k] = lo_[k] + (static_cast<double>(c[k]) + 0.5) * h_;
+          if (unsigned_distance(part, centre) > half_diagonal) continue;
         }
-  };
+        f(static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0] + c[0]));
+      }
+}
+
+void ObstacleMap::bin_parts(double widest) {
+  const std::size_t np = parts_.size();
+  if (np == 0) return;
+  size_cells(widest);
+  const std::size_t total = static_cast<std::size_t>(cells_[0] * cells_[1] * cells_[2]);
+  // two passes over each part's cells: count, then fill (a counting sort by cell)
   cell_start_.assign(total + 1, 0);
-  for (std::uint32_t q = 0; q < np; ++q) each_cell(q, [&](std::size_t cell) { ++cell_start_[cell + 1]; });
+  for (std::uint32_t q = 0; q < np; ++q) for_each_cell_of(q, [&](std::size_t cell) { ++cell_start_[cell + 1]; });
   for (std::size_t c = 0; c < total; ++c) cell_start_[c + 1] += cell_start_[c];
   cell_parts_.resize(cell_start_[total]);
   std::vector<std::uint32_t> fill(cell_start_.begin(), cell_start_.end() - 1);
-  for (std::uint32_t q = 0; q < np; ++q) each_cell(q, [&](std::size_t cell) { cell_parts_[fill[cell]++] = q; });
-  // the blocks that hold a listed cell
+  for (std::uint32_t q = 0; q < np; ++q) for_each_cell_of(q, [&](std::size_t cell) { cell_parts_[fill[cell]++] = q; });
+  mark_blocks();
+}
+
+void ObstacleMap::mark_blocks() {
   std::size_t nblocks = 1;
   for (int k = 0; k < 3; ++k) {
     blocks_[k] = ((cells_[k] - 1) >> kBlockShift) + 1;
@@ -99,9 +102,8 @@ void ObstacleMap::bin_parts(double widest) {
       for (c[0] = 0; c[0] < cells_[0]; ++c[0]) {
         const std::size_t cell = static_cast<std::size_t>((c[2] * cells_[1] + c[1]) * cells_[0] + c[0]);
         if (cell_start_[cell + 1] == cell_start_[cell]) continue;
-        const std::size_t b = static_cast<std::size_t>((((c[2] >> kBlockShift) * blocks_[1]) + (c[1] >> kBlockShift)) *
-                                                           blocks_[0] +
-                                                       (c[0] >> kBlockShift));
+        const std::size_t b = static_cast<std::size_t>(
+            ((c[2] >> kBlockShift) * blocks_[1] + (c[1] >> kBlockShift)) * blocks_[0] + (c[0] >> kBlockShift));
         block_bits_[b / 64] |= std::uint64_t{1} << (b % 64);
       }
 }

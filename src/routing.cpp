@@ -16,17 +16,17 @@ namespace {
 
 constexpr double kSlack = 1e-3;  ///< nodes stand (1 + kSlack) times the clearance off the shapes
 
-// The nodes round the obstacles for clearance c, (count x dim).
-std::vector<double> graph_nodes(const Scenario& s, double c) {
-  const int dim = s.dimension;
-  const double off = c * (1.0 + kSlack);
-  std::vector<double> out;
-  // the circumscribing polygon of the arc of radius off round p from angle a0 to a1 (a1 > a0)
-  auto arc = [&](const double* p, double a0, double a1) {
+// The nodes round the obstacles at distance off (the clearance with its slack), appended to out.
+struct Nodes {
+  std::vector<double>& out;
+  double off;
+
+  // the circumscribing polygon of the arc of radius off round p from angle a0 to a1 (a1 > a0):
+  // the tangent points at a0 and a1 (distance off), between them the corners of the
+  // circumscribed polygon (distance rho, halfway between k + 1 tangent lines)
+  void arc(const double* p, double a0, double a1) {
     const int k = std::max(1, static_cast<int>(std::ceil((a1 - a0) / (std::numbers::pi / 4.0))));
     const double step = (a1 - a0) / k, rho = off / std::cos(0.5 * step);
-    // the tangent points at a0 and a1 (distance off), between them the corners of the
-    // circumscribed polygon (distance rho, halfway between k + 1 tangent lines)
     auto put = [&](double a, double radius) {
       out.push_back(p[0] + radius * std::cos(a));
       out.push_back(p[1] + radius * std::sin(a));
@@ -34,70 +34,85 @@ std::vector<double> graph_nodes(const Scenario& s, double c) {
     put(a0, off);
     for (int q = 0; q < k; ++q) put(a0 + (q + 0.5) * step, rho);
     put(a1, off);
-  };
+  }
+
+  // a polygon: an arc round each convex corner (no shortest path bends at a reflex one)
+  void polygon(const std::vector<double>& q) {
+    const std::size_t nv = q.size() / 2;
+    double area2 = 0.0;
+    for (std::size_t v = 0; v < nv; ++v) area2 += q[2 * v] * q[2 * ((v + 1) % nv) + 1] - q[2 * ((v + 1) % nv)] * q[2 * v + 1];
+    const double sign = area2 >= 0.0 ? 1.0 : -1.0;  // +1: counter-clockwise
+    for (std::size_t v = 0; v < nv; ++v) {
+      const double* a = &q[2 * ((v + nv - 1) % nv)];
+      const double* b = &q[2 * v];
+      const double* d = &q[2 * ((v + 1) % nv)];
+      const double turn = sign * ((b[0] - a[0]) * (d[1] - b[1]) - (b[1] - a[1]) * (d[0] - b[0]));
+      if (turn <= 0.0) continue;
+      // outward normals of the edges a->b and b->d (right of a counter-clockwise edge)
+      const double n0 = std::atan2(-sign * (b[0] - a[0]), sign * (b[1] - a[1]));
+      const double n1 = std::atan2(-sign * (d[0] - b[0]), sign * (d[1] - b[1]));
+      // counter-clockwise the normal turns from n0 to n1 round a convex corner, clockwise
+      // from n1 to n0: the arc is the exterior angle either way
+      const double lo = sign > 0.0 ? n0 : n1;
+      double hi = sign > 0.0 ? n1 : n0;
+      while (hi < lo) hi += 2.0 * std::numbers::pi;
+      arc(b, lo, hi);
+    }
+  }
+
+  // a segment: a half turn round each end
+  void segment(const std::vector<double>& q) {
+    const double dir = std::atan2(q[3] - q[1], q[2] - q[0]);
+    arc(&q[2], dir - 0.5 * std::numbers::pi, dir + 0.5 * std::numbers::pi);
+    arc(&q[0], dir + 0.5 * std::numbers::pi, dir + 1.5 * std::numbers::pi);
+  }
+
+  // a circle: the 16-gon round it grown by off
+  void circle(const double* centre, double radius) {
+    constexpr int k = 16;
+    const double rho = (radius + off) / std::cos(std::numbers::pi / k);
+    for (int j = 0; j < k; ++j) {
+      const double a = 2.0 * std::numbers::pi * j / k;
+      out.push_back(centre[0] + rho * std::cos(a));
+      out.push_back(centre[1] + rho * std::sin(a));
+    }
+  }
+
+  // a box: 2D, a quarter turn round each corner; 3D, the 8 corners moved off it by off along
+  // every axis (distance off sqrt 3)
+  void box(const std::vector<double>& q, int dim) {
+    if (dim == 2) {
+      const double corners[4][2] = {{q[2], q[1]}, {q[2], q[3]}, {q[0], q[3]}, {q[0], q[1]}};
+      for (int j = 0; j < 4; ++j) arc(corners[j], -0.5 * std::numbers::pi + j * 0.5 * std::numbers::pi, j * 0.5 * std::numbers::pi);
+      return;
+    }
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 3; ++k) out.push_back((j >> k) & 1 ? q[3 + k] + off : q[k] - off);
+  }
+
+  // a sphere: the 8 corners of the cube round it grown by off, and the 6 axis points at
+  // sqrt 3 times that half side
+  void sphere(const double* centre, double radius) {
+    const double rho = radius + off;
+    for (int j = 0; j < 8; ++j)
+      for (int k = 0; k < 3; ++k) out.push_back(centre[k] + ((j >> k) & 1 ? rho : -rho));
+    for (int k = 0; k < 3; ++k)
+      for (const double sgn : {-1.0, 1.0})
+        for (int m = 0; m < 3; ++m) out.push_back(centre[m] + (m == k ? sgn * rho * std::sqrt(3.0) : 0.0));
+  }
+};
+
+// The nodes round the obstacles for clearance c, (count x dim).
+std::vector<double> graph_nodes(const Scenario& s, double c) {
+  std::vector<double> out;
+  Nodes nodes{out, c * (1.0 + kSlack)};
   for (const Obstacle& ob : s.obstacles) {
-    const auto& q = ob.points;
     switch (ob.shape) {
-      case Obstacle::Shape::polygon: {
-        const std::size_t nv = q.size() / 2;
-        double area2 = 0.0;
-        for (std::size_t v = 0; v < nv; ++v) area2 += q[2 * v] * q[2 * ((v + 1) % nv) + 1] - q[2 * ((v + 1) % nv)] * q[2 * v + 1];
-        const double sign = area2 >= 0.0 ? 1.0 : -1.0;  // +1: counter-clockwise
-        for (std::size_t v = 0; v < nv; ++v) {
-          const double* a = &q[2 * ((v + nv - 1) % nv)];
-          const double* b = &q[2 * v];
-          const double* d = &q[2 * ((v + 1) % nv)];
-          const double turn = sign * ((b[0] - a[0]) * (d[1] - b[1]) - (b[1] - a[1]) * (d[0] - b[0]));
-          if (turn <= 0.0) continue;  // a reflex corner: no shortest path bends there
-          // outward normals of the edges a->b and b->d (right of a counter-clockwise edge)
-          const double n0 = std::atan2(-sign * (b[0] - a[0]), sign * (b[1] - a[1]));
-          double n1 = std::atan2(-sign * (d[0] - b[0]), sign * (d[1] - b[1]));
-          // counter-clockwise the normal turns from n0 to n1 round a convex corner, clockwise
-          // from n1 to n0: the arc is the exterior angle either way
-          double lo = sign > 0.0 ? n0 : n1, hi = sign > 0.0 ? n1 : n0;
-          while (hi < lo) hi += 2.0 * std::numbers::pi;
-          arc(b, lo, hi);
-        }
-        break;
-      }
-      case Obstacle::Shape::segment: {
-        const double dir = std::atan2(q[3] - q[1], q[2] - q[0]);
-        arc(&q[2], dir - 0.5 * std::numbers::pi, dir + 0.5 * std::numbers::pi);
-        arc(&q[0], dir + 0.5 * std::numbers::pi, dir + 1.5 * std::numbers::pi);
-        break;
-      }
-      case Obstacle::Shape::circle: {
-        constexpr int k = 16;
-        const double rho = (ob.radius + off) / std::cos(std::numbers::pi / k);
-        for (int j = 0; j < k; ++j) {
-          const double a = 2.0 * std::numbers::pi * j / k;
-          out.push_back(q[0] + rho * std::cos(a));
-          out.push_back(q[1] + rho * std::sin(a));
-        }
-        break;
-      }
-      case Obstacle::Shape::box:
-        if (dim == 2) {
-          const double lo[2] = {q[0], q[1]}, hi[2] = {q[2], q[3]};
-          const double corners[4][2] = {{hi[0], lo[1]}, {hi[0], hi[1]}, {lo[0], hi[1]}, {lo[0], lo[1]}};
-          for (int j = 0; j < 4; ++j)
-            arc(corners[j], -0.5 * std::numbers::pi + j * 0.5 * std::numbers::pi, j * 0.5 * std::numbers::pi);
-        } else {
-          // the 8 corners, each off the box by off along every axis (distance off sqrt 3)
-          for (int j = 0; j < 8; ++j)
-            for (int k = 0; k < 3; ++k) out.push_back((j >> k) & 1 ? q[3 + k] + off : q[k] - off);
-        }
-        break;
-      case Obstacle::Shape::sphere: {
-        // the 8 corners of the cube circumscribing the inflated sphere, and its 6 face centres
-        const double rho = ob.radius + off;
-        for (int j = 0; j < 8; ++j)
-          for (int k = 0; k < 3; ++k) out.push_back(q[k] + ((j >> k) & 1 ? rho : -rho));
-        for (int k = 0; k < 3; ++k)
-          for (const double sgn : {-1.0, 1.0})
-            for (int m = 0; m < 3; ++m) out.push_back(q[m] + (m == k ? sgn * rho * std::sqrt(3.0) : 0.0));
-        break;
-      }
+      case Obstacle::Shape::polygon: nodes.polygon(ob.points); break;
+      case Obstacle::Shape::segment: nodes.segment(ob.points); break;
+      case Obstacle::Shape::circle: nodes.circle(ob.points.data(), ob.radius); break;
+      case Obstacle::Shape::box: nodes.box(ob.points, s.dimension); break;
+      case Obstacle::Shape::sphere: nodes.sphere(ob.points.data(), ob.radius); break;
     }
   }
   return out;

@@ -118,6 +118,14 @@ class ObstacleMap {
 
   void add_obstacle(const Scenario& s, std::uint32_t index);
   void bin_parts(double widest);
+  /// the cell edge (about one part per cell, at most `widest`) and the cells over every part
+  void size_cells(double widest);
+  /// calls f(cell) for every cell part is listed in
+  template <class F>
+  void for_each_cell_of(std::uint32_t part, F&& f) const;
+  /// the bitmap of blocks that hold a listed cell
+  void mark_blocks();
+  void part_box(const Part& p, double* lo, double* hi) const;
   bool inside_polygon(std::uint32_t polygon, const double* x) const;
   /// the distance of x to a part, < 0 only inside a ball or box (a polygon's edge: unsigned)
   double unsigned_distance(std::uint32_t part, const double* x) const;
