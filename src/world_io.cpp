@@ -70,6 +70,21 @@ void check_polygon(const std::vector<double>& q, const ObjectReader& r) {
   if (!(std::abs(area2) > 0.0)) r.fail(r.at("polygon"), "has zero area (degenerate)");
 }
 
+// {"min": [...], "max": [...]} at parent.key: min then max, min < max in every coordinate
+std::vector<double> read_box(const ObjectReader& parent, const std::string& key, int dim, const std::string& source) {
+  ObjectReader b(parent.raw(key), parent.at(key), source, {"min", "max"});
+  require(b.has("min"), b, "min", "missing");
+  require(b.has("max"), b, "max", "missing");
+  std::vector<double> out;
+  read_point(b.raw("min"), dim, b.at("min"), source, out);
+  read_point(b.raw("max"), dim, b.at("max"), source, out);
+  for (int k = 0; k < dim; ++k)
+    require(out[k] < out[dim + k], b, "min",
+            "must be < max in every coordinate, got " + fmt(out[k]) + " >= " + fmt(out[dim + k]) + " in coordinate " +
+                std::to_string(k));
+  return out;
+}
+
 Obstacle read_obstacle(const json& j, const std::string& path, const Scenario& s, const std::string& source) {
   ObjectReader r(j, path, source, {"polygon", "segment", "circle", "box", "sphere", "label"});
   Obstacle ob;
@@ -107,15 +122,7 @@ Obstacle read_obstacle(const json& j, const std::string& path, const Scenario& s
     require(ob.radius > 0.0, c, "radius", "must be > 0, got " + fmt(ob.radius));
   } else {
     ob.shape = Obstacle::Shape::box;
-    ObjectReader b(r.raw("box"), r.at("box"), source, {"min", "max"});
-    require(b.has("min"), b, "min", "missing");
-    require(b.has("max"), b, "max", "missing");
-    read_point(b.raw("min"), s.dimension, b.at("min"), source, ob.points);
-    read_point(b.raw("max"), s.dimension, b.at("max"), source, ob.points);
-    for (int k = 0; k < s.dimension; ++k)
-      require(ob.points[k] < ob.points[s.dimension + k], b, "min",
-              "must be < max in every coordinate, got " + fmt(ob.points[k]) + " >= " + fmt(ob.points[s.dimension + k]) +
-                  " in coordinate " + std::to_string(k));
+    ob.points = read_box(r, "box", s.dimension, source);
   }
   return ob;
 }
@@ -136,15 +143,9 @@ void read_world(const ObjectReader& top, Scenario& s) {
       s.workspace = WorkspaceShape::none;
     } else {
       s.workspace = WorkspaceShape::box;
-      ObjectReader b(w.raw("box"), w.at("box"), source, {"min", "max"});
-      require(b.has("min"), b, "min", "missing");
-      require(b.has("max"), b, "max", "missing");
-      read_point(b.raw("min"), s.dimension, b.at("min"), source, s.box_min);
-      read_point(b.raw("max"), s.dimension, b.at("max"), source, s.box_max);
-      for (int k = 0; k < s.dimension; ++k)
-        require(s.box_min[k] < s.box_max[k], b, "min",
-                "must be < max in every coordinate, got " + fmt(s.box_min[k]) + " >= " + fmt(s.box_max[k]) +
-                    " in coordinate " + std::to_string(k));
+      const std::vector<double> corners = read_box(w, "box", s.dimension, source);
+      s.box_min.assign(corners.begin(), corners.begin() + s.dimension);
+      s.box_max.assign(corners.begin() + s.dimension, corners.end());
       // R: the smallest disk at the origin holding the box (its divergence bound is 10 R)
       double r2 = 0.0;
       for (int k = 0; k < s.dimension; ++k) r2 += std::max(s.box_min[k] * s.box_min[k], s.box_max[k] * s.box_max[k]);

@@ -6,6 +6,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -13,6 +14,9 @@ import pytest
 
 from ftnav import plot, view
 from ftnav.rundir import Run, RunError, read_obstacle
+
+sys.path.insert(0, os.path.dirname(__file__))
+from worlds import world_2d  # noqa: E402
 
 EXE = os.environ.get("FTNAV_EXE")
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -46,17 +50,8 @@ def run3d(tmp_path_factory):
 
 
 # a box workspace with one obstacle of each 2D kind, waypoints and visibility routing
-WORLD = {"name": "world", "dimension": 2, "dt": 0.05, "t_end": 2.0, "r": 0.5, "d_c": 1.2,
-         "workspace": {"box": {"min": [-20, -12], "max": [20, 12]}},
-         "obstacles": [{"polygon": [[-4, -3], [2, -6], [3, 2], [-2, 4]], "label": "rock"},
-                       {"segment": [[10, -10], [10, -3]]},
-                       {"circle": {"center": [-12, 6], "radius": 2.5}},
-                       {"box": {"min": [11, 4], "max": [16, 9]}}],
-         "routing": "visibility",
-         "agents": [{"start": [-16, 0], "goal": [16, 0], "waypoints": [[0, 8]]},
-                    {"start": [16, -8], "goal": [-16, -8]},
-                    {"start": [0, -10], "goal": [0, 10]}]}
-# 3D: a box workspace, a box and a sphere
+WORLD = world_2d(2.0)
+
 WORLD3D = {"name": "world3d", "dimension": 3, "dt": 0.05, "t_end": 1.0,
            "workspace": {"box": {"min": [-15, -15, -10], "max": [15, 15, 10]}},
            "obstacles": [{"box": {"min": [-3, -4, -2], "max": [3, 4, 5]}},

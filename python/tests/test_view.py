@@ -12,6 +12,7 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(__file__))
 from cdp import Browser  # noqa: E402
+from worlds import world_2d  # noqa: E402
 
 from ftnav import view  # noqa: E402
 
@@ -100,17 +101,9 @@ def test_hash_selects_the_last_frame(page):
     assert b.eval("ftnav.frame()") == b.eval("ftnav.frames") - 1
 
 
-# a box workspace and one obstacle of each 2D kind (as test_plot.py's WORLD)
-WORLD = {"name": "world", "dimension": 2, "dt": 0.05, "t_end": 1.0, "r": 0.5, "d_c": 1.2,
-         "workspace": {"box": {"min": [-20, -12], "max": [20, 12]}},
-         "obstacles": [{"polygon": [[-4, -3], [2, -6], [3, 2], [-2, 4]], "label": "rock"},
-                       {"segment": [[10, -10], [10, -3]]},
-                       {"circle": {"center": [-12, 6], "radius": 2.5}},
-                       {"box": {"min": [11, 4], "max": [16, 9]}}],
-         "routing": "visibility",
-         "agents": [{"start": [-16, 0], "goal": [16, 0], "waypoints": [[0, 8]]},
-                    {"start": [16, -8], "goal": [-16, -8]}]}
-# 3D: a box seen in the x-z plane
+# a box workspace with one obstacle of each 2D kind, waypoints and visibility routing
+WORLD = world_2d(1.0, agents=2)
+
 WORLD3D = {"name": "world3d", "dimension": 3, "dt": 0.05, "t_end": 1.0,
            "workspace": {"box": {"min": [-15, -15, -10], "max": [15, 15, 10]}},
            "obstacles": [{"box": {"min": [-3, -4, 2], "max": [3, 4, 8]}}],
