@@ -15,6 +15,8 @@ namespace ftnav {
 namespace {
 
 constexpr double kSlack = 1e-3;  ///< nodes stand (1 + kSlack) times the clearance off the shapes
+constexpr double kQuantum = 0.05;  ///< [m] graphs are made for clearances rounded up to this
+constexpr double kMaxTests = 2e6;  ///< node pairs over all graphs: beyond, routing is refused
 
 // The nodes round the obstacles at distance off (the clearance with its slack), appended to out.
 struct Nodes {
@@ -208,13 +210,27 @@ void plan_routes(Scenario& s) {
   if (s.routing != "visibility" || (s.obstacles.empty() && s.workspace != WorkspaceShape::box)) return;
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   const ObstacleMap map(s);
-  std::map<double, Graph> graphs;  // one per clearance (agents of one radius share it)
+  // one graph per clearance rounded up to kQuantum (agents of nearly one radius share it; its
+  // nodes and edges keep at least their clearance), legs from and to an agent's own points are
+  // checked at its own clearance
+  std::map<double, Graph> graphs;
+  double tests = 0.0;  // node pairs of the graphs made so far
   std::vector<double> route;
   std::vector<std::uint32_t> start(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const double c = s.obstacle_clearance(i);
-    auto it = graphs.find(c);
-    if (it == graphs.end()) it = graphs.emplace(c, make_graph(s, map, c)).first;
+    const double c = s.obstacle_clearance(i), graph_c = std::ceil(c / kQuantum) * kQuantum;
+    auto it = graphs.find(graph_c);
+    if (it == graphs.end()) {
+      const double nodes = static_cast<double>(graph_nodes(s, graph_c).size() / dim);
+      tests += 0.5 * nodes * nodes;
+      if (tests > kMaxTests)
+        throw InputError(s.source, "routing",
+                         "the visibility graphs would need " + json_reader::fmt(tests) + " visibility tests (" +
+                             json_reader::fmt(nodes) + " nodes round the obstacles, " + std::to_string(graphs.size() + 1) +
+                             " clearances), more than " + json_reader::fmt(kMaxTests) +
+                             ": too many obstacles or agent radii for routing \"visibility\"");
+      it = graphs.emplace(graph_c, make_graph(s, map, graph_c)).first;
+    }
     // the legs: start, each waypoint, goal
     std::vector<const double*> stops = {&s.start[i * dim]};
     const std::size_t w0 = s.waypoint_start.empty() ? 0 : s.waypoint_start[i];

@@ -9,7 +9,11 @@
 // 6 axis points of the cube round it grown by sqrt 3), and
 // two nodes see each other where the straight segment between them keeps the clearance from
 // every part (ObstacleMap::closest_on_motion, exact). 2D; a 3D scenario routes round boxes and
-// spheres by the same graph of their circumscribing corners.
+// spheres by the same graph of their circumscribing corners. One graph serves every agent
+// whose clearance rounds up to the same multiple of 5 cm (the graph keeps that clearance, so
+// at least the agent's); an agent's own legs to and from the graph keep its own. The graphs'
+// node pairs are O(nodes^2) visibility tests each: beyond 2e6 in all, routing is refused
+// (InputError naming "routing") rather than left to run for minutes.
 #pragma once
 
 #include "ftnav/scenario.hpp"

@@ -119,6 +119,20 @@ TEST(WorldIo, RoutingThatFindsNoPathNamesTheAgent) {
                          "1.01 m");
 }
 
+TEST(WorldIo, RoutingRoundTooManyObstaclesIsRefusedNotLeftToRun) {
+  // 300 circles: 4800 nodes, 1.15e7 node pairs, more than routing takes on
+  json d = base();
+  d["obstacles"] = json::array();
+  for (int x = 0; x < 20; ++x)
+    for (int y = 0; y < 15; ++y) d["obstacles"].push_back({{"circle", {{"center", {x * 1.8 - 17.5, y * 1.8 - 13.0}}, {"radius", 0.2}}}});
+  d["agents"] = json::parse(R"([{"start": [-18.8, -18.8], "goal": [18.8, 18.8]}, {"start": [18.8, -18.8], "goal": [-18.8, 18.8]}])");
+  d["routing"] = "visibility";
+  const std::string e = error_of(d);
+  EXPECT_EQ(e.rfind("w.json: routing: the visibility graphs would need 1.152e+07 visibility tests (4800 nodes", 0), 0u) << e;
+  d["routing"] = "none";
+  EXPECT_EQ(error_of(d), "");
+}
+
 TEST(WorldIo, ScenarioJsonReadsBackToTheSameWorld) {
   json d = base();
   d["obstacles"].push_back(json::parse(R"({"segment": [[8, 8], [12, 14]]})"));
