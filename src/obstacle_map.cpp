@@ -79,7 +79,8 @@ double motion_box_distance2(const double* x, const double* w, const double* lo, 
       if (s > 0.0 && s < 1.0) cut[n++] = s;
     }
   }
-  std::sort(cut, cut + n);
+  for (int a = 1; a < n; ++a)  // insertion sort of at most 8 (std::sort drew a false -Warray-bounds)
+    for (int b = a; b > 0 && cut[b] < cut[b - 1]; --b) std::swap(cut[b], cut[b - 1]);
   double best = std::numeric_limits<double>::infinity();
   for (int c = 0; c + 1 < n; ++c) {
     // on [s0, s1] each coordinate is below, in or above its slab throughout: the squared

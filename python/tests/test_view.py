@@ -38,8 +38,12 @@ SETTLE = "new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r))
 
 
 def _shot(b, frame):
-    """Screenshot of a frame once it has reached the screen (two animation frames later)."""
+    """Screenshot of a frame once it has reached the screen: two animation frames later, then
+    100 ms and two more (on a loaded machine two frames alone were once not enough: the same
+    frame's first screenshot differed from its second)."""
     b.eval("ftnav.setFrame(%s)" % frame)
+    b.eval(SETTLE)
+    b.eval("new Promise(r => setTimeout(r, 100))")
     b.eval(SETTLE)
     return b.screenshot()
 
