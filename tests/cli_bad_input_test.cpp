@@ -51,6 +51,21 @@ TEST(CliBadInput, ValidBaseDocumentRuns) {
   EXPECT_TRUE(fs::exists(dir.work() / "out/run/summary.json"));
 }
 
+TEST(CliBadInput, AnEmptyOutIsRefusedNotTakenForTheDefault) {
+  // `--out ''` used to write to the default out/<scenario>-<controller> without a word
+  TempDir dir("bad-input");
+  write_text(dir.work() / "bad.json", valid_doc().dump());
+  for (const std::string cmd : {"run bad.json --quiet --out ''", "suite paper --out ''",
+                                "compare bad.json --out ''", "bench --sizes 10 --out ''"}) {
+    const CliResult r = dir.ftnav(cmd);
+    EXPECT_EQ(r.exit_code, 2) << cmd;
+    EXPECT_EQ(r.err, "error: command line: --out: must not be empty\n") << cmd;
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir.work())) left.push_back(e.path().filename().string());
+    EXPECT_EQ(left, std::vector<std::string>{"bad.json"}) << cmd << ": something was written";
+  }
+}
+
 TEST(CliBadInput, MalformedJsonNamesFileLineAndColumn) {
   TempDir dir("bad-input");
   write_text(dir.work() / "bad.json", "{\n  \"R\": 10,\n  \"dt\": 0.01,,\n}\n");

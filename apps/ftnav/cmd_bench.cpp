@@ -279,7 +279,7 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--steps", a->steps, "timed steps per repeat")->default_val(20);
   cmd->add_option("--warmup", a->warmup, "untimed steps before the first repeat")->default_val(3);
   cmd->add_option("--repeats", a->repeats, "repeats; the median is reported")->default_val(3);
-  cmd->add_option("--out", a->out, "also write the results as CSV to this file");
+  cmd->add_option("--out", a->out, "also write the results as CSV to this file")->check(kNonEmptyPath);
   cmd->add_flag("--quiet", a->quiet, "no table on stdout");
   cmd->callback([a] { bench(*a); });
 }

@@ -129,7 +129,7 @@ void add_plot_commands(CLI::App& app) {
   CLI::App* view = app.add_subcommand(
       "view", "a self-contained HTML page that plays a run (RUN_DIR/view.html), or a GIF/MP4");
   view->add_option("RUN_DIR", a->run_dir, "a directory written by `ftnav run`")->required();
-  view->add_option("--out", a->out, "output file (default RUN_DIR/view.html, .gif or .mp4)");
+  view->add_option("--out", a->out, "output file (default RUN_DIR/view.html, .gif or .mp4)")->check(kNonEmptyPath);
   view->add_option("--max-frames", a->max_frames, "frames embedded at most (default 3000)")
       ->check(CLI::Range(2LL, 1LL << 40));
   auto* gif = view->add_flag("--gif", a->gif, "write an animated GIF (ffmpeg or Pillow)");

@@ -139,7 +139,7 @@ void add_run_command(CLI::App& app) {
       ->required();
   cmd->add_option("--controller", args->controller,
                   "controller name (ftnav controllers); default: the scenario's");
-  cmd->add_option("--out", args->out, "output directory; default: out/<scenario>-<controller>");
+  cmd->add_option("--out", args->out, "output directory; default: out/<scenario>-<controller>")->check(kNonEmptyPath);
   cmd->add_option("--record-every", args->record_every,
                   "record every K-th step in trajectory.csv and distances.csv (0: none)")
       ->default_val(1);

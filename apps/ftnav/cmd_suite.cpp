@@ -91,14 +91,14 @@ void add_suite_commands(CLI::App& app) {
       "suite", "run controllers on every case of a named suite; writes table.md, table.csv, cases.csv");
   suite->add_option("NAME", s->name, "the suite (ftnav suite --list)");
   suite->add_flag("--list", s->list, "list the suites");
-  suite->add_option("--out", s->out, "output directory; default: out/suite-NAME");
+  suite->add_option("--out", s->out, "output directory; default: out/suite-NAME")->check(kNonEmptyPath);
   add_common(suite, *s);
   suite->callback([s] { run_suite_command(*s); });
 
   auto c = std::make_shared<SuiteArgs>();
   CLI::App* compare = app.add_subcommand("compare", "run several controllers on one scenario; print a table");
   compare->add_option("SCENARIO", c->name, "a scenario file or a built-in name")->required();
-  compare->add_option("--out", c->out, "also write table.md, table.csv, cases.csv here");
+  compare->add_option("--out", c->out, "also write table.md, table.csv, cases.csv here")->check(kNonEmptyPath);
   add_common(compare, *c);
   add_override_options(*compare, c->overrides);
   compare->callback([c] { run_compare_command(*c); });

@@ -14,6 +14,11 @@ struct Exit {
   int code;
 };
 
+/// A validator for a path given on the command line: an empty one (`--out ''`) is refused, not
+/// taken for the default.
+inline const CLI::Validator kNonEmptyPath(
+    [](const std::string& s) { return s.empty() ? std::string("must not be empty") : std::string(); }, "PATH");
+
 /// Adds --set, --dt, --t-end and --seed (scenario_io.hpp's Overrides) to a command.
 void add_override_options(CLI::App& cmd, Overrides& o);
 
