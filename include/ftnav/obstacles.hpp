@@ -75,8 +75,10 @@ class ObstacleMap {
   bool part_is_segment(std::uint32_t part) const { return parts_[part].kind == Part::kSegment; }
 
   /// Calls f(const ObstacleContact&) for every part whose nearest point to x is within
-  /// `radius` of it (distance <= radius), each part once, in increasing part order. A part of a
-  /// polygon that contains x reports a negative distance (the depth) and a normal out of it.
+  /// `radius` of it (distance <= radius), each part once, in increasing part order, except that
+  /// a polygon containing x reports only its nearest edge (a negative distance, the depth, and
+  /// a normal out of it), at the place of the polygon's area part. f must not query this map
+  /// again on the same thread: the candidates are held in one thread-local buffer.
   template <class F>
   void for_each_near(const double* x, double radius, F&& f) const;
 
