@@ -24,7 +24,9 @@ add_library(ftnav_core
   builtin.cpp
   builtin_world.cpp
   controller_registry.cpp
+  edit.cpp
   error.cpp
+  events_io.cpp
   fence.cpp
   generators.cpp
   neighbors.cpp
@@ -33,6 +35,7 @@ add_library(ftnav_core
   output.cpp
   resolve.cpp
   routing.cpp
+  run_writer.cpp
   scenario_io.cpp
   scenario_write.cpp
   integrate.cpp

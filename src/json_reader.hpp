@@ -106,6 +106,14 @@ inline void read_point(const json& j, int dim, const std::string& path, const st
   }
 }
 
+// An array of points of `dim` finite numbers each at field `path`, flat.
+inline std::vector<double> read_points(const json& j, int dim, const std::string& path, const std::string& source) {
+  if (!j.is_array()) throw InputError(source, path, "expected an array of points, got " + type_name(j));
+  std::vector<double> out;
+  for (std::size_t k = 0; k < j.size(); ++k) read_point(j[k], dim, path + "[" + std::to_string(k) + "]", source, out);
+  return out;
+}
+
 inline void require(bool ok, const ObjectReader& r, const std::string& key, const std::string& problem) {
   if (!ok) r.fail(r.at(key), problem);
 }

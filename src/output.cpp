@@ -60,55 +60,75 @@ void append_field(std::string& line, double x) {
   line.append(buf, end);
 }
 
+// the agents of the first frame whose pairs get columns in distances.csv: at most 20
+std::vector<std::uint64_t> pair_ids(const Scenario& s, std::vector<std::uint64_t> ids) {
+  if (ids.empty())
+    for (std::size_t i = 0; i < s.N(); ++i) ids.push_back(i);
+  if (ids.size() > 20) ids.clear();
+  return ids;
+}
+
 // distances.csv: the header, then one line per frame
-void write_distances_header(std::ostream& out, const Scenario& s, bool pairs) {
+void write_distances_header(std::ostream& out, const std::vector<std::uint64_t>& ids) {
   out << "t,min_distance";
-  if (pairs)
-    for (std::size_t i = 0; i < s.N(); ++i)
-      for (std::size_t j = i + 1; j < s.N(); ++j) out << ",d_" << i << "_" << j;
+  for (std::size_t a = 0; a < ids.size(); ++a)
+    for (std::size_t b = a + 1; b < ids.size(); ++b) out << ",d_" << ids[a] << "_" << ids[b];
   out << '\n';
 }
 
-void write_distances_line(std::ostream& out, const Frame& f, bool pairs, std::string& line) {
-  const std::size_t n = f.scenario.N(), dim = static_cast<std::size_t>(f.scenario.dimension);
+// a pair with an agent that is gone (removed) has empty fields
+void write_distances_line(std::ostream& out, const Frame& f, const std::vector<std::uint64_t>& ids, std::string& line,
+                          std::vector<std::size_t>& slot) {
+  const std::size_t n = f.x.size() / static_cast<std::size_t>(f.scenario.dimension);
+  const std::size_t dim = static_cast<std::size_t>(f.scenario.dimension);
   line = format_number(f.t);
   append_field(line, f.min_distance_now);
-  if (pairs)
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = i + 1; j < n; ++j) {
-        double d2 = 0.0;
-        for (std::size_t k = 0; k < dim; ++k) {
-          const double d = f.x[i * dim + k] - f.x[j * dim + k];
-          d2 += d * d;
-        }
-        append_field(line, std::sqrt(d2));
+  const std::size_t pairs = ids.size();
+  slot.assign(pairs, n);
+  for (std::size_t a = 0, i = 0; a < pairs; ++a) {  // both ascend
+    while (i < n && f.id[i] < ids[a]) ++i;
+    if (i < n && f.id[i] == ids[a]) slot[a] = i;
+  }
+  for (std::size_t a = 0; a < pairs; ++a)
+    for (std::size_t b = a + 1; b < pairs; ++b) {
+      const std::size_t i = slot[a], j = slot[b];
+      if (i == n || j == n) {
+        line.push_back(',');
+        continue;
       }
+      double d2 = 0.0;
+      for (std::size_t k = 0; k < dim; ++k) {
+        const double d = f.x[i * dim + k] - f.x[j * dim + k];
+        d2 += d * d;
+      }
+      append_field(line, std::sqrt(d2));
+    }
   line.push_back('\n');
   out << line;
 }
 
 }  // namespace
 
-CsvRecorder::CsvRecorder(const fs::path& dir, const Scenario& s, bool has_barrier)
+CsvRecorder::CsvRecorder(const fs::path& dir, const Scenario& s, bool has_barrier, std::vector<std::uint64_t> ids)
     : trajectory_(dir / "trajectory.csv"),
       distances_(dir / "distances.csv"),
       has_barrier_(has_barrier),
-      pairs_(s.N() <= 20) {
+      pair_ids_(pair_ids(s, std::move(ids))) {
   const char* axes[3] = {"x", "y", "z"};
   std::string h = "t,agent";
   for (int k = 0; k < s.dimension; ++k) h += std::string(",") + axes[k];
   for (int k = 0; k < s.dimension; ++k) h += std::string(",v") + axes[k];
   trajectory_.stream() << h << ",B\n";
-  write_distances_header(distances_.stream(), s, pairs_);
+  write_distances_header(distances_.stream(), pair_ids_);
 }
 
 void CsvRecorder::record(const Frame& f) {
-  const std::size_t n = f.scenario.N(), dim = static_cast<std::size_t>(f.scenario.dimension);
+  const std::size_t n = f.id.size(), dim = static_cast<std::size_t>(f.scenario.dimension);
   const std::string t = format_number(f.t);
   for (std::size_t i = 0; i < n; ++i) {
     line_ = t;
     line_.push_back(',');
-    line_.append(std::to_string(i));
+    line_.append(std::to_string(f.id[i]));
     for (std::size_t k = 0; k < dim; ++k) append_field(line_, f.x[i * dim + k]);
     for (std::size_t k = 0; k < dim; ++k) append_field(line_, f.v[i * dim + k]);
     if (has_barrier_)
@@ -118,7 +138,7 @@ void CsvRecorder::record(const Frame& f) {
     line_.push_back('\n');
     trajectory_.stream() << line_;
   }
-  write_distances_line(distances_.stream(), f, pairs_, line_);
+  write_distances_line(distances_.stream(), f, pair_ids_, line_, slot_);
 }
 
 void CsvRecorder::finish() {
@@ -147,24 +167,30 @@ std::string npy_header(const std::vector<std::int64_t>& shape) {
   return h + dict;
 }
 
-NpyRecorder::NpyRecorder(const fs::path& dir, const Scenario& s, bool has_barrier)
+NpyRecorder::NpyRecorder(const fs::path& dir, const Scenario& s, bool has_barrier, std::vector<std::uint64_t> ids)
     : trajectory_(dir / "trajectory.npy"),
       times_(dir / "trajectory_t.npy"),
       distances_(dir / "distances.csv"),
       has_barrier_(has_barrier),
-      pairs_(s.N() <= 20),
+      pair_ids_(pair_ids(s, ids)),
       agents_(s.N()),
       columns_(2 * static_cast<std::size_t>(s.dimension) + 1) {
   static_assert(std::endian::native == std::endian::little, "NpyRecorder writes '<f8' as stored");
   // placeholders of the final headers (same length), rewritten by finish()
   trajectory_.stream() << npy_header({0, static_cast<std::int64_t>(agents_), static_cast<std::int64_t>(columns_)});
   times_.stream() << npy_header({0});
-  write_distances_header(distances_.stream(), s, pairs_);
+  write_distances_header(distances_.stream(), pair_ids_);
   buffer_.resize(agents_ * columns_);
 }
 
 void NpyRecorder::record(const Frame& f) {
   const std::size_t dim = static_cast<std::size_t>(f.scenario.dimension), c = columns_;
+  // an (frames, N, columns) array holds one set of agents
+  // (ids ascend and are never reused: any agent added changes the largest, one removed the count)
+  if (frames_ == 0 && !f.id.empty()) last_id_ = f.id.back();
+  if (f.id.size() != agents_ || (agents_ > 0 && f.id.back() != last_id_))
+    throw IoError(trajectory_.path().string() + ": the agents changed during the run (added or removed); "
+                  "trajectory.npy holds a fixed set: record with --format csv");
   // one row per agent: x (dim), v (dim), B (a plain copy, bound by memory: one thread)
   for (std::size_t i = 0; i < agents_; ++i) {
     double* row = &buffer_[i * c];
@@ -175,7 +201,7 @@ void NpyRecorder::record(const Frame& f) {
   trajectory_.stream().write(reinterpret_cast<const char*>(buffer_.data()),
                              static_cast<std::streamsize>(buffer_.size() * sizeof(double)));
   times_.stream().write(reinterpret_cast<const char*>(&f.t), sizeof(double));
-  write_distances_line(distances_.stream(), f, pairs_, line_);
+  write_distances_line(distances_.stream(), f, pair_ids_, line_, slot_);
   ++frames_;
 }
 
@@ -191,9 +217,9 @@ void NpyRecorder::finish() {
 
 std::unique_ptr<FileRecorder> make_file_recorder(const std::string& format, const fs::path& dir,
                                                  const Scenario& scenario, bool has_barrier,
-                                                 const std::string& field) {
-  if (format == "csv") return std::make_unique<CsvRecorder>(dir, scenario, has_barrier);
-  if (format == "npy") return std::make_unique<NpyRecorder>(dir, scenario, has_barrier);
+                                                 const std::string& field, std::vector<std::uint64_t> ids) {
+  if (format == "csv") return std::make_unique<CsvRecorder>(dir, scenario, has_barrier, std::move(ids));
+  if (format == "npy") return std::make_unique<NpyRecorder>(dir, scenario, has_barrier, std::move(ids));
   throw InputError("command line", field, "\"" + format + "\" is not one of \"csv\", \"npy\"");
 }
 

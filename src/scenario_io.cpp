@@ -9,6 +9,7 @@
 #include "ftnav/error.hpp"
 #include "ftnav/generators.hpp"
 #include "json_reader.hpp"
+#include "events_io.hpp"
 #include "routing.hpp"
 #include "world_io.hpp"
 #include "neighbors.hpp"
@@ -99,7 +100,7 @@ const std::vector<std::string> kTopFields = {
     "name", "note", "dimension", "R", "seed", "r", "d_c", "eps", "alpha", "k1",
     "goal_tolerance", "dt", "t_end", "controller", "options", "fence", "agents", "generator",
     "static_agents", "certified", "integrator", "max_speed", "workspace", "obstacles", "routing",
-    "waypoint_tolerance"};
+    "waypoint_tolerance", "events"};
 
 }  // namespace
 
@@ -306,6 +307,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
   check_separation(s, {&s.start, name_of("start")}, source);
   check_separation(s, {&s.goal, name_of("goal")}, source);
   finish_world(s, waypoint_count, name_of);
+  s.events = read_events(top, s);
   return s;
 }
 

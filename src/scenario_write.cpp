@@ -2,6 +2,7 @@
 // that reads back to the same scenario (scenario_io.cpp reads it).
 #include <vector>
 
+#include "events_io.hpp"
 #include "ftnav/scenario_io.hpp"
 
 namespace ftnav {
@@ -55,6 +56,7 @@ nlohmann::ordered_json to_json(const Scenario& s) {
   if (s.routing != "none") doc["routing"] = s.routing;
   if (p.waypoint_tolerance != Params{}.waypoint_tolerance || !s.waypoints.empty())
     doc["waypoint_tolerance"] = p.waypoint_tolerance;
+  if (!s.events.empty()) doc["events"] = events_to_json(s.events, dim);
   return doc;
 }
 

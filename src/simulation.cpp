@@ -2,6 +2,7 @@
 #include "ftnav/simulation.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 
 #include "ftnav/controller_registry.hpp"
@@ -25,6 +26,13 @@ Model::Model(Scenario scenario, const std::string& controller, const std::string
   largest_excess_ = scenario_.largest_excess();
   radius_spread_ = scenario_.radius_spread();
   obstacles_ = std::make_shared<const ObstacleMap>(scenario_);
+}
+
+void Model::agents_changed() {
+  // a controller may keep what it derives from the agents (the largest radius, say)
+  controller_ = make_controller(scenario_.controller, scenario_, scenario_.source.empty() ? "scenario" : scenario_.source);
+  largest_excess_ = scenario_.largest_excess();
+  radius_spread_ = scenario_.radius_spread();
 }
 
 Workspace::Workspace(const Model&) : impl_(std::make_unique<Impl>()) {}
@@ -64,36 +72,135 @@ std::size_t memory_bytes(const Model& model, const State& state, const Workspace
 }
 
 Frame frame_of(const Model& model, const State& st) {
-  return Frame{model.scenario(), st.t, st.steps, st.x, st.velocity, st.barrier, st.min_distance_now};
+  return Frame{model.scenario(), st.t, st.steps, st.x, st.velocity, st.barrier, st.id, st.min_distance_now};
 }
 
 Simulation::Simulation(Model model) : model_(std::move(model)), workspace_(model_) {
   init(model_, state_, workspace_);
+  const std::vector<Event>& events = model_.scenario().events;
+  pending_index_.resize(events.size());
+  for (std::size_t k = 0; k < events.size(); ++k) pending_index_[k] = k;
+  std::stable_sort(pending_index_.begin(), pending_index_.end(),
+                   [&](std::size_t a, std::size_t b) { return events[a].t < events[b].t; });
+  for (const std::size_t k : pending_index_) pending_.push_back(events[k]);
 }
 
 Simulation::Simulation(Scenario scenario, const std::string& controller)
     : Simulation(Model(std::move(scenario), controller)) {}
 
+void Simulation::before_edit() {
+  if (!initial_) initial_ = std::make_shared<const Scenario>(model_.scenario());
+}
+
+void Simulation::log(Event e) { log_.push_back(std::move(e)); }
+
+void Simulation::apply_due_events() {
+  while (next_event_ < pending_.size() && pending_[next_event_].t <= state_.t) {
+    const Event& ev = pending_[next_event_];
+    before_edit();
+    apply_event(model_, state_, workspace_, ev, "events[" + std::to_string(pending_index_[next_event_]) + "]");
+    log(ev);
+    ++next_event_;
+  }
+}
+
+void Simulation::settle() {
+  apply_due_events();
+  if (events_due_after_arrival()) state_.stop_reason.clear();  // every agent waits for the next event
+  refresh(model_, state_, workspace_);
+  if (recorder_ && record_every_ > 0 && last_recorded_ != state_.steps && state_.steps % record_every_ == 0) {
+    recorder_->record(frame());
+    last_recorded_ = state_.steps;
+  }
+}
+
+bool Simulation::step() {
+  settle();
+  if (events_due_after_arrival()) state_.stop_reason.clear();
+  return ftnav::step(model_, state_, workspace_);
+}
+
+void Simulation::set_recorder(Recorder* recorder, std::int64_t every) {
+  recorder_ = recorder;
+  record_every_ = every;
+  last_recorded_ = -1;
+}
+
+void Simulation::finish_recording() {
+  settle();
+  if (recorder_ && record_every_ > 0 && last_recorded_ != state_.steps) {
+    recorder_->record(frame());
+    last_recorded_ = state_.steps;
+  }
+}
+
+std::uint64_t Simulation::add_agent(const AgentSpec& agent) {
+  apply_due_events();
+  before_edit();
+  const std::uint64_t id = ftnav::add_agent(model_, state_, workspace_, agent);
+  Event e;
+  e.t = state_.t;
+  e.kind = Event::Kind::add;
+  e.added = agent;
+  log(std::move(e));
+  return id;
+}
+
+void Simulation::remove_agent(std::uint64_t id) {
+  apply_due_events();
+  before_edit();
+  ftnav::remove_agent(model_, state_, workspace_, id);
+  Event e;
+  e.t = state_.t;
+  e.kind = Event::Kind::remove;
+  e.agent = id;
+  log(std::move(e));
+}
+
+void Simulation::set_goal(std::uint64_t id, std::span<const double> goal, std::span<const double> waypoints) {
+  apply_due_events();
+  before_edit();
+  ftnav::set_goal(model_, state_, workspace_, id, goal, waypoints);
+  Event e;
+  e.t = state_.t;
+  e.kind = Event::Kind::set_goal;
+  e.agent = id;
+  e.goal.assign(goal.begin(), goal.end());
+  e.waypoints.assign(waypoints.begin(), waypoints.end());
+  log(std::move(e));
+}
+
+void Simulation::set_max_speed(std::uint64_t id, double max_speed) {
+  apply_due_events();
+  before_edit();
+  ftnav::set_max_speed(model_, state_, workspace_, id, max_speed);
+  Event e;
+  e.t = state_.t;
+  e.kind = Event::Kind::set_max_speed;
+  e.agent = id;
+  e.max_speed = max_speed;
+  log(std::move(e));
+}
+
+Scenario Simulation::recorded_scenario() const {
+  Scenario s = initial_ ? *initial_ : model_.scenario();
+  s.events = log_;
+  s.events.insert(s.events.end(), pending_.begin() + static_cast<long>(next_event_), pending_.end());
+  return s;
+}
+
 void Simulation::run(Recorder* recorder, std::int64_t record_every,
                      const std::function<void(const Simulation&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
-  std::int64_t last_recorded = -1;
-  auto maybe_record = [&](bool force) {
-    if (!recorder || record_every <= 0 || last_recorded == state_.steps) return;
-    if (force || state_.steps % record_every == 0) {
-      recorder->record(frame());
-      last_recorded = state_.steps;
-    }
-  };
+  if (recorder) set_recorder(recorder, record_every);
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  maybe_record(false);
   while (step()) {
-    maybe_record(false);
     if (progress) progress(*this);
     if (interrupt_flag_ && interrupt_flag_->load(std::memory_order_relaxed)) stop(state_, "interrupted");
     state_.wall_seconds = elapsed();
   }
-  maybe_record(true);
+  finish_recording();
+  if (recorder) recorder_ = nullptr;  // it was lent for this run
   state_.wall_seconds = elapsed();
 }
 

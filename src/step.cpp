@@ -200,6 +200,12 @@ void init(const Model& model, State& st, Workspace& workspace) {
   st.arrival_time.assign(n, std::numeric_limits<double>::quiet_NaN());
   st.path_length.assign(n, 0.0);
   st.left.assign(n, 0);
+  st.id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) st.id[i] = i;
+  st.next_id = n;
+  st.added_at.assign(n, 0.0);
+  st.goal_set_at.assign(n, 0.0);
+  st.goal_origin = s.start;
   st.controller = model.controller().make_workspace(s);
   // an agent that starts within the goal tolerance has arrived at t = 0
   for (std::size_t i = 0; i < n; ++i) {
@@ -219,7 +225,20 @@ void init(const Model& model, State& st, Workspace& workspace) {
 
 void stop(State& state, const std::string& reason) { state.stop_reason = reason; }
 
+void refresh(const Model& model, State& st, Workspace& workspace) {
+  if (!st.stale) return;
+  // the state was evaluated before: its distances and the controller's work are counted once
+  const RunCounters counters = st.counters;
+  const ControlStats control = st.control;
+  st.stale = false;
+  workspace.impl().indexed = nullptr;
+  evaluate(model, st, workspace.impl());
+  st.counters = counters;
+  st.control = control;
+}
+
 bool step(const Model& model, State& st, Workspace& workspace) {
+  refresh(model, st, workspace);
   if (st.stopped()) return false;
   Workspace::Impl& ws = workspace.impl();
   const ScopedThreads threads(ws.threads);
@@ -262,6 +281,35 @@ bool step(const Model& model, State& st, Workspace& workspace) {
   return true;
 }
 
+AgentOutcome outcome_of(const Scenario& sc, const State& st, std::size_t i) {
+  const std::size_t dim = static_cast<std::size_t>(sc.dimension);
+  double e2 = 0.0;
+  for (std::size_t k = 0; k < dim; ++k) {
+    const double e = st.x[i * dim + k] - sc.goal[i * dim + k];
+    e2 += e * e;
+  }
+  // the distance from where it was given its goal to the goal, through its route points
+  const std::size_t legs = sc.route_length(i);
+  std::vector<double> route(legs > 0 ? sc.route_point(i, 0) : nullptr,
+                            legs > 0 ? sc.route_point(i, 0) + legs * dim : nullptr);
+  double e0 = 0.0;
+  const double* from = &st.goal_origin[i * dim];
+  for (std::size_t q = 0; q <= legs; ++q) {
+    const double* to = q < legs ? sc.route_point(i, q) : &sc.goal[i * dim];
+    double l2 = 0.0;
+    for (std::size_t k = 0; k < dim; ++k) l2 += (from[k] - to[k]) * (from[k] - to[k]);
+    e0 += std::sqrt(l2);
+    from = to;
+  }
+  const Params& p = sc.params;
+  AgentOutcome a{st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i),
+                 settling_time(e0, p.k1, p.alpha, sc.speed_limit(i, 0.0)), std::move(route)};
+  a.id = st.id[i];
+  a.added_at = st.added_at[i];
+  a.goal_set_at = st.goal_set_at[i];
+  return a;
+}
+
 Summary summarize(const Model& model, const State& st) {
   const Scenario& sc = model.scenario();
   Summary s;
@@ -296,30 +344,14 @@ Summary summarize(const Model& model, const State& st) {
   s.wall_seconds = st.wall_seconds;
   s.agent_steps_per_second =
       st.wall_seconds > 0.0 ? static_cast<double>(s.agents) * static_cast<double>(s.steps) / st.wall_seconds : 0.0;
-  const std::size_t dim = static_cast<std::size_t>(sc.dimension);
-  for (std::size_t i = 0; i < sc.N(); ++i) {
-    double e2 = 0.0;
-    for (std::size_t k = 0; k < dim; ++k) {
-      const double e = st.x[i * dim + k] - sc.goal[i * dim + k];
-      e2 += e * e;
-    }
-    // the distance from start to goal, through its route points if it has any
-    const std::size_t legs = sc.route_length(i);
-    std::vector<double> route(legs > 0 ? sc.route_point(i, 0) : nullptr,
-                              legs > 0 ? sc.route_point(i, 0) + legs * dim : nullptr);
-    double e0 = 0.0;
-    const double* from = &sc.start[i * dim];
-    for (std::size_t q = 0; q <= legs; ++q) {
-      const double* to = q < legs ? sc.route_point(i, q) : &sc.goal[i * dim];
-      double l2 = 0.0;
-      for (std::size_t k = 0; k < dim; ++k) l2 += (from[k] - to[k]) * (from[k] - to[k]);
-      e0 += std::sqrt(l2);
-      from = to;
-    }
-    const Params& p = sc.params;
-    s.per_agent.push_back({st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i),
-                           settling_time(e0, p.k1, p.alpha, sc.speed_limit(i, 0.0)), std::move(route)});
+  s.per_agent.reserve(sc.N() + st.removed.size());
+  for (std::size_t i = 0; i < sc.N(); ++i) s.per_agent.push_back(outcome_of(sc, st, i));
+  if (!st.removed.empty()) {
+    s.per_agent.insert(s.per_agent.end(), st.removed.begin(), st.removed.end());
+    std::sort(s.per_agent.begin(), s.per_agent.end(),
+              [](const AgentOutcome& a, const AgentOutcome& b) { return a.id < b.id; });
   }
+  s.agents_changed = st.agents_changed;
   s.arrival_over_bound = arrival_over_bound(s.per_agent);
   return s;
 }

@@ -17,12 +17,19 @@ json to_json(const Summary& s) {
   json per_agent = json::array();
   for (std::size_t i = 0; i < s.per_agent.size(); ++i) {
     const AgentOutcome& a = s.per_agent[i];
-    per_agent.push_back({{"agent", i},
+    per_agent.push_back({{"agent", a.id},
                          {"arrival_time", number_or_null(a.arrival_time)},
                          {"path_length", a.path_length},
                          {"final_error", a.final_error},
                          {"radius", a.radius},
                          {"settling_bound", a.settling_bound}});
+    // the ids' lives only in a run whose events added or removed agents (else every agent
+    // lived from 0 to the end, and the summary reads as before)
+    if (s.agents_changed) {
+      per_agent.back()["added_at"] = a.added_at;
+      per_agent.back()["removed_at"] = number_or_null(a.removed_at);
+    }
+    if (a.goal_set_at != 0.0) per_agent.back()["goal_set_at"] = a.goal_set_at;
     if (!a.route.empty()) {
       const std::size_t dim = static_cast<std::size_t>(s.dimension);
       json r = json::array();
@@ -78,7 +85,8 @@ double settling_time(double e0, double k1, double alpha, double v_max) {
 BoundRatio arrival_over_bound(const std::vector<AgentOutcome>& agents) {
   std::vector<double> r;
   for (const AgentOutcome& a : agents)
-    if (!std::isnan(a.arrival_time) && a.settling_bound > 0.0) r.push_back(a.arrival_time / a.settling_bound);
+    if (!std::isnan(a.arrival_time) && a.settling_bound > 0.0)
+      r.push_back((a.arrival_time - a.goal_set_at) / a.settling_bound);
   BoundRatio out;
   if (r.empty()) return out;
   std::sort(r.begin(), r.end());

@@ -30,13 +30,6 @@ bool segments_meet(const double* a, const double* b, const double* c, const doub
 }
 
 // a list of points [[x, y], ...] at `path`
-std::vector<double> read_points(const json& j, int dim, const std::string& path, const std::string& source) {
-  if (!j.is_array()) throw InputError(source, path, "expected an array of points, got " + type_name(j));
-  std::vector<double> out;
-  for (std::size_t k = 0; k < j.size(); ++k) read_point(j[k], dim, path + "[" + std::to_string(k) + "]", source, out);
-  return out;
-}
-
 // a polygon: at least 3 vertices, no zero-length edge, no two edges meeting except adjacent
 // ones at their shared vertex (simple), a positive area. O(V^2).
 void check_polygon(const std::vector<double>& q, const ObjectReader& r) {

@@ -64,6 +64,7 @@ TEST(SummaryJson, HasEveryCounterWithItsValue) {
 TEST(SummaryJson, WhatDidNotHappenIsNull) {
   Summary s;
   s.per_agent = {{std::numeric_limits<double>::quiet_NaN(), 3.5, 0.25}, {1.5, 2.0, 0.0}};
+  s.per_agent[1].id = 1;  // the agent column is the stable id
   const nlohmann::ordered_json j = to_json(s);
   EXPECT_TRUE(std::isnan(s.makespan));
   EXPECT_TRUE(j["makespan"].is_null());

@@ -1,6 +1,7 @@
 // ftnav run SCENARIO: one simulation, its files in a run directory.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -13,6 +14,7 @@
 #include "commands.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
+#include "ftnav/run_writer.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
 
@@ -103,26 +105,25 @@ void run(const RunArgs& a) {
       a.out.empty() ? std::filesystem::path("out") / (model.scenario().name + "-" + model.scenario().controller)
                     : std::filesystem::path(a.out);
 
-  // every check is done: from here on, files are written
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw IoError(dir.string() + ": cannot create directory: " + ec.message());
-  write_json_file(dir / "scenario.json", to_json(model.scenario()));
+  const auto& events = model.scenario().events;
+  if (a.format == "npy" && std::any_of(events.begin(), events.end(), [](const Event& e) {
+        return e.kind == Event::Kind::add || e.kind == Event::Kind::remove;
+      }))
+    throw InputError("command line", "--format",
+                     "npy holds a fixed set of agents, and the scenario's events add or remove agents: use csv");
 
-  const bool uses_barrier = model.controller().uses_barrier();
+  // every check is done: from here on, files are written
   Simulation sim(std::move(model));
   install_interrupt_handlers();
   sim.set_interrupt_flag(&interrupt_requested);
   sim.set_threads(a.threads);
-  std::unique_ptr<FileRecorder> recorder;
-  if (a.record_every > 0) recorder = make_file_recorder(a.format, dir, sim.scenario(), uses_barrier);
+  RunWriter out(sim, dir, a.record_every, a.format);
   {
     Progress progress(!a.quiet);
-    sim.run(recorder.get(), a.record_every, std::ref(progress));
+    sim.run(nullptr, a.record_every, std::ref(progress));
   }
-  if (recorder) recorder->finish();
+  out.close();
   const Summary summary = sim.summary();
-  write_json_file(dir / "summary.json", to_json(summary));
   if (!a.quiet) print_result(summary, dir);
   if (summary.interrupted) {
     std::cout.flush();

@@ -39,6 +39,11 @@ class Model {
   const ObstacleMap& obstacles() const { return *obstacles_; }
 
  private:
+  friend struct ModelEdit;  // src/edit.cpp: the agents change between steps (edit.hpp)
+  /// After the agents changed: the controller made again (its options as before) and what is
+  /// derived from the agents found again.
+  void agents_changed();
+
   Scenario scenario_;
   std::shared_ptr<const Controller> controller_;  ///< shared by copies: it is immutable
   std::shared_ptr<const ObstacleMap> obstacles_;  ///< the same

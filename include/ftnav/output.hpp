@@ -21,6 +21,7 @@ namespace ftnav {
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path path);
+  const std::filesystem::path& path() const { return path_; }
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -49,15 +50,19 @@ class FileRecorder : public Recorder {
 /// finish() commits both.
 class CsvRecorder final : public FileRecorder {
  public:
-  CsvRecorder(const std::filesystem::path& dir, const Scenario& scenario, bool has_barrier);
+  /// `ids`: the agents of the first frame (empty: the scenario's, 0 .. N-1); with at most 20,
+  /// distances.csv has a column for each pair of them (empty where one is gone).
+  CsvRecorder(const std::filesystem::path& dir, const Scenario& scenario, bool has_barrier,
+              std::vector<std::uint64_t> ids = {});
   void record(const Frame& frame) override;
   void finish() override;
 
  private:
   AtomicFile trajectory_, distances_;
   bool has_barrier_;
-  bool pairs_;  // distances.csv has one column per kinetic pair (N <= 20)
+  std::vector<std::uint64_t> pair_ids_;  // distances.csv has one column per pair of these (N <= 20)
   std::string line_;
+  std::vector<std::size_t> slot_;
 };
 
 /// Streams trajectory.npy (float64, shape (frames, N, 2 dim + 1): x, v, B per agent; B is NaN
@@ -67,15 +72,18 @@ class CsvRecorder final : public FileRecorder {
 /// N (2 dim + 1) doubles: no text formatting.
 class NpyRecorder final : public FileRecorder {
  public:
-  NpyRecorder(const std::filesystem::path& dir, const Scenario& scenario, bool has_barrier);
+  NpyRecorder(const std::filesystem::path& dir, const Scenario& scenario, bool has_barrier,
+              std::vector<std::uint64_t> ids = {});
   void record(const Frame& frame) override;
   void finish() override;
 
  private:
   AtomicFile trajectory_, times_, distances_;
   bool has_barrier_;
-  bool pairs_;
+  std::vector<std::uint64_t> pair_ids_;
   std::size_t agents_, columns_;
+  std::uint64_t last_id_ = 0;  ///< the largest id of the first frame
+  std::vector<std::size_t> slot_;
   std::int64_t frames_ = 0;
   std::vector<double> buffer_;  ///< (N x columns) one frame
   std::string line_;
@@ -85,7 +93,8 @@ class NpyRecorder final : public FileRecorder {
 /// naming `field` for any other format.
 std::unique_ptr<FileRecorder> make_file_recorder(const std::string& format, const std::filesystem::path& dir,
                                                  const Scenario& scenario, bool has_barrier,
-                                                 const std::string& field = "--format");
+                                                 const std::string& field = "--format",
+                                                 std::vector<std::uint64_t> ids = {});
 
 
 }  // namespace ftnav

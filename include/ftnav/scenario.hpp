@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "ftnav/events.hpp"
 #include "ftnav/obstacles.hpp"
 
 namespace ftnav {
@@ -69,6 +70,9 @@ struct Scenario {
   std::vector<std::uint32_t> route_start;  ///< (N + 1) as waypoint_start, for route; empty: none
   std::vector<double> route;  ///< (P x dimension) what agent i steers through before its goal:
                               ///< its waypoints, with routing the shortest path through them [m]
+
+  /// Changes during the run, in time order (ties in the order given); edit.hpp applies them.
+  std::vector<Event> events;
 
   std::size_t N() const { return start.size() / static_cast<std::size_t>(dimension); }
   std::size_t M() const { return static_radius.size(); }

@@ -6,8 +6,10 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 
+#include "ftnav/edit.hpp"
 #include "ftnav/model.hpp"
 #include "ftnav/state.hpp"
 #include "ftnav/step.hpp"
@@ -23,6 +25,7 @@ struct Frame {
   std::span<const double> x;     ///< (N x dim) positions [m]
   std::span<const double> v;     ///< (N x dim) velocity applied from x [m/s]
   std::span<const double> B;     ///< (N) barrier B_i, empty if the controller has none
+  std::span<const std::uint64_t> id;  ///< (N) the agents' stable ids (edit.hpp), ascending
   double min_distance_now;       ///< min over kinetic-kinetic and kinetic-static pairs at x [m]
 };
 
@@ -35,21 +38,50 @@ class Recorder {
   virtual void record(const Frame& frame) = 0;
 };
 
+/// A run of a model with its state and workspace. The scenario's events (events.hpp) are
+/// applied at the first state at or after their time, and the edits below between steps; both
+/// are logged (events()), so that the scenario with that log (recorded_scenario()) runs again
+/// to the same bits. A state is settled (its due events applied, re-evaluated, recorded if
+/// due) when it is left by step() or when the run ends: the frame of state k shows the
+/// velocity applied from it, after every edit made at k.
 class Simulation {
  public:
   explicit Simulation(Model model);
   /// The scenario run by `controller` (empty: the scenario's own); Model's constructor.
   explicit Simulation(Scenario scenario, const std::string& controller = {});
 
-  /// Advances one step. Returns false (and does nothing) once the run has stopped.
-  bool step() { return ftnav::step(model_, state_, workspace_); }
+  /// Settles the state, then advances one step. Returns false (and does nothing more) once
+  /// the run has stopped. A run whose agents have all arrived goes on while events are due.
+  bool step();
+
+  /// Changes between steps (edit.hpp), at the current time; ids as edit.hpp. Each throws
+  /// InputError naming the argument, with nothing changed.
+  std::uint64_t add_agent(const AgentSpec& agent);
+  void remove_agent(std::uint64_t id);
+  void set_goal(std::uint64_t id, std::span<const double> goal, std::span<const double> waypoints = {});
+  void set_max_speed(std::uint64_t id, double max_speed);
+  /// The events applied so far (the scenario's and the edits above), in order.
+  const std::vector<Event>& events() const { return log_; }
+  /// The scenario as it was made, its events those applied so far and those still to come:
+  /// what scenario.json of this run holds.
+  Scenario recorded_scenario() const;
+  /// Applies the events due and evaluates the state again after edits (step() does it first;
+  /// call it to read the velocity of the current state after an edit).
+  void settle();
+
+  /// Records every `every` steps (0: never) into `recorder` (nullptr: none), from the current
+  /// state on; the final state is recorded by finish_recording() or run().
+  void set_recorder(Recorder* recorder, std::int64_t every = 1);
+  /// Settles and records the current state if it was not recorded yet.
+  void finish_recording();
 
   /// Threads of the per-agent stages and of the controller (OpenMP), >= 1; 0: all cores.
   void set_threads(int threads) { workspace_.set_threads(threads); }
   int threads() const { return workspace_.threads(); }
 
-  /// Steps until the run stops. Calls recorder (if any) at step 0, every record_every steps
-  /// (0: never) and at the final state; calls progress (if any) after every step.
+  /// Steps until the run stops. Calls recorder (if any; else the one set) at step 0, every
+  /// record_every steps (0: never) and at the final state; calls progress (if any) after
+  /// every step.
   void run(Recorder* recorder = nullptr, std::int64_t record_every = 1,
            const std::function<void(const Simulation&)>& progress = {});
 
@@ -57,7 +89,7 @@ class Simulation {
   /// true the run stops with reason "interrupted", records the state reached and returns.
   void set_interrupt_flag(const std::atomic<bool>* flag) { interrupt_flag_ = flag; }
 
-  bool stopped() const { return state_.stopped(); }
+  bool stopped() const { return state_.stopped() && !events_due_after_arrival(); }
   const Model& model() const { return model_; }
   const Scenario& scenario() const { return model_.scenario(); }
   const Controller& controller() const { return model_.controller(); }
@@ -68,10 +100,25 @@ class Simulation {
   Summary summary() const { return summarize(model_, state_); }
 
  private:
+  void apply_due_events();
+  void before_edit();
+  void log(Event e);
+  bool events_due_after_arrival() const {
+    return state_.stop_reason == "all arrived" && next_event_ < pending_.size();
+  }
+
   Model model_;
   Workspace workspace_;
   State state_;
   const std::atomic<bool>* interrupt_flag_ = nullptr;
+  std::vector<Event> pending_;   ///< the scenario's events, by time (ties in their order)
+  std::vector<std::size_t> pending_index_;  ///< their places in the scenario's list
+  std::size_t next_event_ = 0;   ///< the first not applied
+  std::vector<Event> log_;       ///< applied so far
+  std::shared_ptr<const Scenario> initial_;  ///< the scenario as made (kept at the first edit)
+  Recorder* recorder_ = nullptr;
+  std::int64_t record_every_ = 1;
+  std::int64_t last_recorded_ = -1;
 };
 
 }  // namespace ftnav

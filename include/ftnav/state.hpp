@@ -8,11 +8,14 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "ftnav/counters.hpp"
+#include "ftnav/events.hpp"
 #include "ftnav/obstacles.hpp"
+#include "ftnav/summary.hpp"
 
 namespace ftnav {
 
@@ -23,7 +26,23 @@ class ControllerWorkspace {
  public:
   virtual ~ControllerWorkspace() = default;
   virtual std::unique_ptr<ControllerWorkspace> clone() const = 0;
+  /// Agents were added or removed between steps (edit.hpp): slot i now holds the agent that
+  /// was at slot old_slot[i], or a new one where old_slot[i] == kNoAgent. Per-agent memory
+  /// must follow its agent (a new one starts afresh). Nothing to do for scratch only.
+  virtual void remap_agents(std::span<const std::size_t> old_slot) { (void)old_slot; }
+  /// Agent slot i was given a new goal: its memory of progress starts afresh.
+  virtual void forget_agent(std::size_t i) { (void)i; }
 };
+
+/// Per-agent memory after ControllerWorkspace::remap_agents: slot i takes old[old_slot[i]], a
+/// new agent a default M.
+template <class M>
+void remap_memory(std::vector<M>& memory, std::span<const std::size_t> old_slot) {
+  std::vector<M> next(old_slot.size());
+  for (std::size_t i = 0; i < old_slot.size(); ++i)
+    if (old_slot[i] != kNoAgent) next[i] = memory[old_slot[i]];
+  memory.swap(next);
+}
 
 /// The base of a controller's workspace type W: clone() copies W.
 template <class W>
@@ -82,6 +101,20 @@ struct State {
   std::vector<double> barrier; ///< (N) B_i(x) (paper eq. 4); empty if the controller has none
   std::vector<double> velocity;  ///< (N x dimension) v_k: what the next step applies from x [m/s]
   double min_distance_now = std::numeric_limits<double>::infinity();  ///< min pair distance at x [m]
+
+  // the agents' identities: slot i of every per-agent array (of the state and of the model's
+  // scenario) holds the agent whose stable id is id[i] (events.hpp); ascending
+  std::vector<std::uint64_t> id;     ///< (N) 0 .. N-1 until agents are added or removed
+  std::uint64_t next_id = 0;         ///< the id the next added agent gets
+  std::vector<double> added_at;      ///< (N) [s] 0 for the scenario's agents
+  std::vector<double> goal_set_at;   ///< (N) [s] when agent i was given its goal (0: from the start)
+  std::vector<double> goal_origin;   ///< (N x dimension) where it was then [m]
+  /// The outcomes of the agents removed so far (summary.hpp), by id.
+  std::vector<AgentOutcome> removed;
+  /// An edit (edit.hpp) changed the model or the agents since the state was evaluated: step()
+  /// evaluates it again first (its neighbours and velocity; the counters are not counted twice).
+  bool stale = false;
+  bool agents_changed = false;       ///< an agent was added or removed
 
   // the run's record so far
   std::vector<double> barrier_prev;  ///< (N) B_i at the last state; NaN for agents arrived then

@@ -69,13 +69,22 @@ class Workspace {
 /// goal_tolerance of their goal arrived), evaluated: its neighbours, metrics and velocity v_0.
 void init(const Model& model, State& state, Workspace& ws);
 
-/// Advances one step. Returns false (and changes nothing) once the run has stopped.
+/// Evaluates the state again after an edit (edit.hpp) marked it stale: neighbours, B and the
+/// velocity from the edited model; the state's distances and the controller's counters are
+/// not counted a second time. Nothing if the state is not stale. step() calls it first.
+void refresh(const Model& model, State& state, Workspace& ws);
+
+/// Advances one step (after refresh()). Returns false (and changes nothing) once the run has
+/// stopped.
 bool step(const Model& model, State& state, Workspace& ws);
 
 /// Stops the run with `reason` (e.g. "interrupted"); step() then returns false.
 void stop(State& state, const std::string& reason);
 
-/// The summary of the run so far.
+/// The outcome of agent slot i so far (summary.hpp), from where it was given its goal.
+AgentOutcome outcome_of(const Scenario& scenario, const State& state, std::size_t i);
+
+/// The summary of the run so far: per_agent lists every agent that ever existed, by id.
 Summary summarize(const Model& model, const State& state);
 
 /// Bytes of the arrays a run holds (capacities): the model's agents, the state and the

@@ -12,13 +12,17 @@
 namespace ftnav {
 
 struct AgentOutcome {
-  double arrival_time;  ///< [s], NaN if it never arrived
+  double arrival_time;  ///< [s] at its last goal, NaN if it has not arrived there
   double path_length;   ///< [m]
   double final_error;   ///< ||x_i - tau_i|| at the end [m]
   double radius = 0.0;  ///< r_i [m]
   double settling_bound = 0.0;  ///< [s] settling_time() of its start: when the nominal law alone arrives
                                 ///< (along its route's length, where it has route points)
   std::vector<double> route{};  ///< (P x dimension) the route points it steered through [m]
+  std::uint64_t id = 0;         ///< its stable id (events.hpp)
+  double added_at = 0.0;        ///< [s] 0 for the scenario's agents
+  double removed_at = std::numeric_limits<double>::quiet_NaN();  ///< [s] NaN while it exists
+  double goal_set_at = 0.0;     ///< [s] when it was given its last goal (settling_bound runs from there)
 };
 
 /// The time the finite-time law v = -k1 ||e||^(alpha-1) e takes from an error e0 to the goal
@@ -30,8 +34,8 @@ struct AgentOutcome {
 /// no limit. e0 >= 0 [m], k1 > 0, alpha in (0, 1).
 double settling_time(double e0, double k1, double alpha, double v_max);
 
-/// Median and largest of arrival_time / settling_bound over the agents that arrived and had a
-/// bound > 0; NaN for both if there is none.
+/// Median and largest of (arrival_time - goal_set_at) / settling_bound over the agents that
+/// arrived and had a bound > 0; NaN for both if there is none.
 struct BoundRatio {
   double median = std::numeric_limits<double>::quiet_NaN();
   double max = std::numeric_limits<double>::quiet_NaN();
@@ -65,7 +69,8 @@ struct Summary {
   double dt_min = 0.0;            ///< shortest accepted step [s]
   double wall_seconds = 0.0;
   double agent_steps_per_second = 0.0;
-  std::vector<AgentOutcome> per_agent;
+  std::vector<AgentOutcome> per_agent;  ///< every agent that ever existed, by id
+  bool agents_changed = false;          ///< agents were added or removed during the run
   BoundRatio arrival_over_bound;  ///< of per_agent
 };
 

@@ -190,6 +190,8 @@ struct Memory {
 struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
   explicit CbfQpWorkspace(const Scenario& s) : memory(s.N()) {}
   std::vector<Memory> memory;  ///< (N) deadlock bookkeeping
+  void remap_agents(std::span<const std::size_t> old_slot) override { remap_memory(memory, old_slot); }
+  void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
   struct Scratch {
     std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
     std::vector<ObstacleContact> contacts;  ///< obstacle parts within its sensing radius

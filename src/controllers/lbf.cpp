@@ -66,6 +66,8 @@ struct Memory {
 struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   explicit LbfWorkspace(const Scenario& s) : memory(s.N()) {}
   std::vector<Memory> memory;             ///< (N) deadlock bookkeeping
+  void remap_agents(std::span<const std::size_t> old_slot) override { remap_memory(memory, old_slot); }
+  void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
   std::vector<std::size_t> order_stack;
