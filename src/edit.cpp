@@ -154,6 +154,7 @@ void erase_rows(std::vector<T>& v, std::size_t i, std::size_t width) {
 void start_goal(const Scenario& s, State& st, std::size_t i) {
   const std::size_t dim = static_cast<std::size_t>(s.dimension);
   st.leg[i] = 0;
+  std::copy_n(&s.goal[i * dim], dim, &st.target[i * dim]);  // the goal, or (next) the first route point
   advance_route(s, st, i);
   st.goal_set_at[i] = st.t;
   std::copy_n(&st.x[i * dim], dim, &st.goal_origin[i * dim]);

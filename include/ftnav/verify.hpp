@@ -37,7 +37,7 @@ struct VerifyFinding {
 
 struct VerifyReport {
   std::string scenario, controller;
-  std::size_t agents = 0, frames = 0;
+  std::size_t agents = 0, frames = 0;  ///< agents: every id that exists at some time
   double d_c = 0.0, k1 = 0.0, alpha = 0.0;
   bool has_barrier = false;       ///< the trajectory has a B column
 
