@@ -46,7 +46,10 @@ if(FTNAV_BUILD_TESTS)
   add_test(NAME python_plot
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_plot.py)
-  set_tests_properties(python_module python_plot PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
+  add_test(NAME python_edits
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_edits.py)
+  set_tests_properties(python_module python_plot python_edits PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
   if(EXISTS /usr/bin/chromium)
     add_test(NAME python_viewer_chromium
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

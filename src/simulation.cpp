@@ -108,15 +108,15 @@ void Simulation::settle() {
   apply_due_events();
   if (events_due_after_arrival()) state_.stop_reason.clear();  // every agent waits for the next event
   refresh(model_, state_, workspace_);
-  if (recorder_ && record_every_ > 0 && last_recorded_ != state_.steps && state_.steps % record_every_ == 0) {
-    recorder_->record(frame());
-    last_recorded_ = state_.steps;
-  }
 }
 
 bool Simulation::step() {
   settle();
-  if (events_due_after_arrival()) state_.stop_reason.clear();
+  // the state is left: its frame, with every edit made at it
+  if (recorder_ && record_every_ > 0 && last_recorded_ != state_.steps && state_.steps % record_every_ == 0) {
+    recorder_->record(frame());
+    last_recorded_ = state_.steps;
+  }
   return ftnav::step(model_, state_, workspace_);
 }
 

@@ -41,8 +41,8 @@ class Recorder {
 /// A run of a model with its state and workspace. The scenario's events (events.hpp) are
 /// applied at the first state at or after their time, and the edits below between steps; both
 /// are logged (events()), so that the scenario with that log (recorded_scenario()) runs again
-/// to the same bits. A state is settled (its due events applied, re-evaluated, recorded if
-/// due) when it is left by step() or when the run ends: the frame of state k shows the
+/// to the same bits. A state is settled (its due events applied, evaluated again after edits)
+/// and recorded if due when step() leaves it or the run ends: the frame of state k shows the
 /// velocity applied from it, after every edit made at k.
 class Simulation {
  public:
@@ -66,7 +66,7 @@ class Simulation {
   /// what scenario.json of this run holds.
   Scenario recorded_scenario() const;
   /// Applies the events due and evaluates the state again after edits (step() does it first;
-  /// call it to read the velocity of the current state after an edit).
+  /// call it to read the velocity of the current state after an edit). Records nothing.
   void settle();
 
   /// Records every `every` steps (0: never) into `recorder` (nullptr: none), from the current

@@ -85,10 +85,49 @@ Scenario scenario_from_json_text(const std::string& text, const std::string& sou
 }
 
 // The Python-side Simulation: the C++ one made for a scenario and a controller name.
-std::unique_ptr<Simulation> make_simulation(const Scenario& scenario,
-                                            const std::optional<std::string>& controller) {
-  return std::make_unique<Simulation>(
+// A simulation with the run directory it may record into (record() / close()); the writer
+// goes before the simulation it writes from.
+struct PySimulation : Simulation {
+  using Simulation::Simulation;
+  std::unique_ptr<ftnav::RunWriter> writer;
+  PySimulation(const PySimulation&) = delete;
+  PySimulation& operator=(const PySimulation&) = delete;
+  ~PySimulation() { writer.reset(); }
+};
+
+std::unique_ptr<PySimulation> make_simulation(const Scenario& scenario,
+                                              const std::optional<std::string>& controller) {
+  return std::make_unique<PySimulation>(
       ftnav::Model(scenario, controller.value_or(""), controller ? "controller" : scenario.name));
+}
+
+// Points given from Python (a sequence or an array of numbers): one point of `dim`
+// coordinates (one), or an (n x dim) array; anything else is a ValueError naming `name`.
+std::vector<double> points_arg(const char* method, const char* name, py::handle h, int dim, bool one) {
+  if (h.is_none()) {
+    if (one) throw ftnav::InputError(method, name, "missing");
+    return {};
+  }
+  py::array_t<double, py::array::c_style | py::array::forcecast> a;
+  try {
+    a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(h);
+  } catch (const py::error_already_set&) {
+  }
+  if (!a) throw ftnav::InputError(method, name, "expected numbers");
+  const bool shape_ok = one ? (a.ndim() == 1 && a.shape(0) == dim)
+                            : (a.ndim() == 2 && a.shape(1) == dim) || (a.ndim() == 1 && a.shape(0) == 0);
+  if (!shape_ok)
+    throw ftnav::InputError(method, name,
+                            one ? "expected " + std::to_string(dim) + " coordinates"
+                                : "expected an (n x " + std::to_string(dim) + ") array of points");
+  return std::vector<double>(a.data(), a.data() + a.size());
+}
+
+std::uint64_t id_arg(const char* method, py::handle h) {
+  if (!py::isinstance<py::int_>(h)) throw ftnav::InputError(method, "agent", "expected an agent id (an int >= 0)");
+  const long long id = h.cast<long long>();
+  if (id < 0) throw ftnav::InputError(method, "agent", "expected an agent id >= 0, got " + std::to_string(id));
+  return static_cast<std::uint64_t>(id);
 }
 
 const char* type_name(ftnav::OptionSpec::Type t) {
@@ -212,6 +251,84 @@ py::array_t<double> read_csv(const std::string& path, std::size_t block_rows,
 
 }  // namespace
 
+// The runtime changes (edit.hpp) and the run directory of a driven simulation (RunWriter).
+void bind_edits(py::class_<PySimulation>& c) {
+  c.def_property_readonly(
+       "ids",
+       [](py::object self) {
+         auto& sim = self.cast<const PySimulation&>();
+         const auto& id = sim.state().id;
+         return view(id.data(), id.size(), 0, self);
+       },
+       "(N) the stable id of each agent, row by row of x (ascending; ids are never reused); read-only view")
+      .def(
+          "set_goal",
+          [](PySimulation& sim, py::handle agent, py::handle goal, py::handle waypoints) {
+            const int dim = sim.scenario().dimension;
+            const std::uint64_t id = id_arg("set_goal", agent);
+            const std::vector<double> g = points_arg("set_goal", "goal", goal, dim, true);
+            const std::vector<double> w = points_arg("set_goal", "waypoints", waypoints, dim, false);
+            sim.set_goal(id, g, w);
+          },
+          py::arg("agent"), py::arg("goal"), py::arg("waypoints") = py::none(),
+          "a new goal for agent `agent` (an id), with waypoints (W x dimension) before it; it moves again "
+          "(arrival is per goal). ValueError, with nothing changed, for an unknown id or a bad goal")
+      .def(
+          "set_max_speed",
+          [](PySimulation& sim, py::handle agent, double max_speed) {
+            sim.set_max_speed(id_arg("set_max_speed", agent), max_speed);
+          },
+          py::arg("agent"), py::arg("max_speed"), "agent's own speed limit [m/s]; 0: none of its own")
+      .def(
+          "add_agent",
+          [](PySimulation& sim, py::handle start, py::handle goal, std::optional<double> radius,
+             std::optional<double> max_speed, py::handle waypoints) {
+            const int dim = sim.scenario().dimension;
+            ftnav::AgentSpec a;
+            a.start = points_arg("add_agent", "start", start, dim, true);
+            a.goal = points_arg("add_agent", "goal", goal, dim, true);
+            a.waypoints = points_arg("add_agent", "waypoints", waypoints, dim, false);
+            a.radius = radius.value_or(0.0);
+            if (radius && !(*radius > 0.0)) throw ftnav::InputError("add_agent", "radius", "must be > 0");
+            a.max_speed = max_speed.value_or(0.0);
+            if (max_speed && !(*max_speed > 0.0)) throw ftnav::InputError("add_agent", "max_speed", "must be > 0");
+            return sim.add_agent(a);
+          },
+          py::arg("start"), py::arg("goal"), py::arg("radius") = py::none(), py::arg("max_speed") = py::none(),
+          py::arg("waypoints") = py::none(),
+          "adds an agent now and returns its id; its start must keep its safety distance from every agent "
+          "where it is now (ValueError otherwise, nothing changed)")
+      .def(
+          "remove_agent", [](PySimulation& sim, py::handle agent) { sim.remove_agent(id_arg("remove_agent", agent)); },
+          py::arg("agent"), "removes agent `agent` (an id); the summary keeps its outcome with removed_at")
+      .def_property_readonly(
+          "events",
+          [](const PySimulation& sim) {
+            const nlohmann::ordered_json doc = ftnav::to_json(sim.recorded_scenario());
+            return to_python(doc.contains("events") ? doc["events"] : nlohmann::ordered_json::array());
+          },
+          "the events applied so far and still to come, as scenario.json lists them")
+      .def(
+          "record",
+          [](PySimulation& sim, const std::string& dir, std::int64_t record_every, const std::string& format) {
+            if (sim.writer && !sim.writer->closed())
+              throw ftnav::InputError("record", "dir", "already recording into " + sim.writer->dir().string() +
+                                                           ": close() it first");
+            sim.writer = std::make_unique<ftnav::RunWriter>(sim, dir, record_every, format);
+          },
+          py::arg("dir"), py::arg("record_every") = 1, py::arg("format") = "csv",
+          "records from now on into run directory `dir`, as `ftnav run` writes it (plot, view and verify read "
+          "it); close() puts it in place")
+      .def(
+          "close",
+          [](PySimulation& sim) {
+            if (!sim.writer) return;
+            sim.writer->close();
+            sim.writer.reset();
+          },
+          "records the final state and writes scenario.json (with every event) and summary.json");
+}
+
 PYBIND11_MODULE(_ftnav, m) {
   m.doc() = "ftnav: finite-time motion planning of multi-agent systems (C++ core)";
 
@@ -321,16 +438,16 @@ PYBIND11_MODULE(_ftnav, m) {
     return out;
   }, "the built-in scenarios: a list of (name, summary)");
 
-  py::class_<Simulation>(m, "Simulation",
+  auto sim_class = py::class_<PySimulation>(m, "Simulation",
                          "A run of one controller on one scenario (the scenario's integrator and dt; "
                          "certified steps where the scenario or controller asks). The state starts "
                          "at the scenario's starts, t = 0.")
       .def(py::init(&make_simulation), py::arg("scenario"), py::arg("controller") = py::none())
-      .def("step", &Simulation::step,
+      .def("step", [](PySimulation& sim) { return sim.step(); },
            "one step of dt; False (and nothing done) once the run has stopped")
       .def(
           "run",
-          [](Simulation& sim, std::optional<std::int64_t> max_steps) {
+          [](PySimulation& sim, std::optional<std::int64_t> max_steps) {
             if (max_steps && *max_steps < 0)
               throw ftnav::InputError("run", "max_steps", "must be >= 0");
             return run(sim, max_steps.value_or(-1));
@@ -341,14 +458,15 @@ PYBIND11_MODULE(_ftnav, m) {
       .def_property_readonly(
           "x",
           [](py::object self) {
-            auto& sim = self.cast<const Simulation&>();
+            auto& sim = self.cast<const PySimulation&>();
             return rows(sim.state().x, sim.scenario(), self);
           },
           "(N x dimension) positions x_i(t) [m]; read-only view, valid until the next step")
       .def_property_readonly(
           "v",
           [](py::object self) {
-            auto& sim = self.cast<const Simulation&>();
+            auto& sim = self.cast<PySimulation&>();
+            sim.settle();  // after an edit: the velocity from the edited state
             const auto& v = sim.state().velocity;
             const auto dim = static_cast<std::size_t>(sim.scenario().dimension);
             return view(v.data(), v.size() / dim, dim, self);
@@ -357,7 +475,8 @@ PYBIND11_MODULE(_ftnav, m) {
       .def_property_readonly(
           "B",
           [](py::object self) -> py::object {
-            auto& sim = self.cast<const Simulation&>();
+            auto& sim = self.cast<PySimulation&>();
+            sim.settle();
             const auto& b = sim.state().barrier;
             if (!sim.controller().uses_barrier()) return py::none();
             return view(b.data(), b.size(), 0, self);
@@ -366,21 +485,26 @@ PYBIND11_MODULE(_ftnav, m) {
       .def_property_readonly(
           "arrived",
           [](py::object self) {
-            auto& sim = self.cast<const Simulation&>();
+            auto& sim = self.cast<const PySimulation&>();
             const auto& a = sim.state().arrived;
             return view(a.data(), a.size(), 0, self).attr("view")("bool");
           },
           "(N) True once agent i is within goal_tolerance of its goal; read-only view")
-      .def_property_readonly("t", [](const Simulation& s) { return s.state().t; }, "time [s]")
-      .def_property_readonly("steps", [](const Simulation& s) { return s.state().steps; })
+      .def_property_readonly("t", [](const PySimulation& s) { return s.state().t; }, "time [s]")
+      .def_property_readonly("steps", [](const PySimulation& s) { return s.state().steps; })
       .def_property_readonly("stopped", &Simulation::stopped)
-      .def_property_readonly("arrived_count", [](const Simulation& s) { return s.state().arrived_count; })
-      .def_property_readonly("min_distance", [](const Simulation& s) { return s.state().min_distance_now; },
-                             "smallest distance between agent centres at x [m]")
-      .def_property_readonly("controller", [](const Simulation& s) { return std::string(s.controller().name()); })
+      .def_property_readonly("arrived_count", [](const PySimulation& s) { return s.state().arrived_count; })
+      .def_property_readonly("min_distance_now", [](const PySimulation& s) { return s.state().min_distance_now; },
+                             "smallest distance between agent centres (kinetic-kinetic, kinetic-static) at the "
+                             "current state x [m]")
+      .def_property_readonly("min_distance", [](const PySimulation& s) { return s.state().min_distance; },
+                             "smallest distance between agent centres over every state of the run so far [m], "
+                             "as summary()['min_distance']")
+      .def_property_readonly("controller", [](const PySimulation& s) { return std::string(s.controller().name()); })
       .def_property_readonly(
-          "scenario", [](const Simulation& s) { return std::make_shared<Scenario>(s.scenario()); },
+          "scenario", [](const PySimulation& s) { return std::make_shared<Scenario>(s.scenario()); },
           "a copy of the scenario being run")
-      .def("summary", [](const Simulation& s) { return to_python(ftnav::to_json(s.summary())); },
+      .def("summary", [](const PySimulation& s) { return to_python(ftnav::to_json(s.summary())); },
            "the summary so far, as in summary.json");
+  bind_edits(sim_class);
 }

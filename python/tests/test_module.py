@@ -114,7 +114,8 @@ def test_barrier_and_distances_at_the_start_against_brute_force():
     # paper eq. 4: B_i = ||x_i - tau_i||^2 / x0, x0 = d_i - d_c + 1/eps, d_i to the nearest agent
     e2 = np.sum((sim.x - sc.goal) ** 2, axis=1)
     np.testing.assert_allclose(sim.B, e2 / (d - p["d_c"] + 1 / p["eps"]), rtol=1e-12)
-    assert sim.min_distance == pytest.approx(d.min(), rel=1e-12)
+    assert sim.min_distance_now == pytest.approx(d.min(), rel=1e-12)
+    assert sim.min_distance <= sim.min_distance_now  # the run's, as summary()["min_distance"]
     gi, gd = ftnav.nearest(sim.x, sc.static_position)
     np.testing.assert_array_equal(gi, idx)
     np.testing.assert_allclose(gd, d, rtol=1e-12)
