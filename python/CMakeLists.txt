@@ -5,6 +5,7 @@
 # Use from the build tree:  PYTHONPATH=<build>/python:<source>/python /usr/bin/python3
 # After install:            PYTHONPATH=<prefix>/share/ftnav/python /usr/bin/python3
 # the package (plot, view) is installed even without the compiled module
+option(FTNAV_REQUIRE_PYTHON_MODULE "Fail (not skip) when _ftnav cannot be built (setup.py)" OFF)
 set(FTNAV_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/ftnav/python)
 install(DIRECTORY ftnav DESTINATION ${FTNAV_PYTHON_INSTALL_DIR} PATTERN "__pycache__" EXCLUDE)
 
@@ -16,7 +17,12 @@ if(Python3_FOUND)
                HINTS /usr/lib/python3/dist-packages/pybind11/share/cmake/pybind11)
 endif()
 if(NOT Python3_FOUND OR NOT pybind11_FOUND)
-  message(STATUS "ftnav: Python module not built (needs Python3 Interpreter+Development at "
+  if(FTNAV_REQUIRE_PYTHON_MODULE)
+    set(_ftnav_level FATAL_ERROR)
+  else()
+    set(_ftnav_level STATUS)
+  endif()
+  message(${_ftnav_level} "ftnav: Python module not built (needs Python3 Interpreter+Development at "
                  "${Python3_EXECUTABLE} and pybind11: apt-get install python3-dev pybind11-dev); "
                  "`ftnav plot` and `ftnav view` still work with python3-matplotlib")
   return()
