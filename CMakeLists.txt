@@ -20,6 +20,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 include(GNUInstallDirs)
+include(cmake/python_install_dir.cmake)  # FTNAV_PYTHON_INSTALL_DIR (python/, apps/)
 add_subdirectory(src)
 if(FTNAV_BUILD_APPS)
   add_subdirectory(apps)

@@ -2,14 +2,26 @@
 # viewer (ftnav.view). Built against Debian's /usr/bin/python3, whose site packages hold
 # numpy, matplotlib, pytest and pybind11.
 #
-# Use from the build tree:  PYTHONPATH=<build>/python:<source>/python /usr/bin/python3
-# After install:            PYTHONPATH=<prefix>/share/ftnav/python /usr/bin/python3
-# the package (plot, view) is installed even without the compiled module
+# From the build tree:  PYTHONPATH=<build>/python:<source>/python /usr/bin/python3
+# pip (setup.py drives this file: Release, the library and _ftnav only):
+#   /usr/bin/python3 -m venv --system-site-packages V
+#   V/bin/pip install --no-index --no-build-isolation <source>
+# cmake --install: the package and _ftnav go to <prefix>/${FTNAV_PYTHON_INSTALL_DIR}, the
+#   interpreter's own site directory for the configured prefix (cmake/python_install_dir.cmake),
+#   so `import ftnav` needs no PYTHONPATH; installed elsewhere, the install prints the
+#   PYTHONPATH to set. The package (plot, view) is installed even without the compiled module.
 option(FTNAV_REQUIRE_PYTHON_MODULE "Fail (not skip) when _ftnav cannot be built (setup.py)" OFF)
-set(FTNAV_PYTHON_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/ftnav/python)
 install(DIRECTORY ftnav DESTINATION ${FTNAV_PYTHON_INSTALL_DIR} PATTERN "__pycache__" EXCLUDE)
+# one line when the installed package is not where the interpreter looks
+install(CODE "
+  set(_dir \"\${CMAKE_INSTALL_PREFIX}/${FTNAV_PYTHON_INSTALL_DIR}\")
+  execute_process(COMMAND \"${Python3_EXECUTABLE}\" -c
+    \"import os, sys; sys.exit(os.path.normpath(sys.argv[1]) not in map(os.path.normpath, sys.path))\"
+    \"\${_dir}\" RESULT_VARIABLE _rc OUTPUT_QUIET ERROR_QUIET)
+  if(NOT _rc EQUAL 0)
+    message(STATUS \"ftnav: ${Python3_EXECUTABLE} does not search \${_dir}: set PYTHONPATH=\${_dir} to import ftnav\")
+  endif()")
 
-set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used for the ftnav module")
 find_package(Python3 COMPONENTS Interpreter Development)
 if(Python3_FOUND)
   # with Python3 found first, pybind11 builds for that interpreter (its "new" FindPython mode)
@@ -36,7 +48,7 @@ target_include_directories(_ftnav PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the grid
 target_compile_options(_ftnav PRIVATE -Wall -Wextra)
 set_target_properties(_ftnav PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
-# installed next to the package, so one PYTHONPATH entry finds both
+# installed next to the package, so one directory on the path finds both
 install(TARGETS _ftnav LIBRARY DESTINATION ${FTNAV_PYTHON_INSTALL_DIR})
 
 # tests: pytest with the built module and the source package on the path

@@ -1,7 +1,8 @@
 // ftnav plot RUN_DIR and ftnav view RUN_DIR: the figures and the HTML viewer of a run
 // directory. Both are Python (python/ftnav/plot.py, view.py: numpy and matplotlib); this file
 // runs `/usr/bin/python3 -m ftnav.plot|ftnav.view ...` with PYTHONPATH set to the package:
-// <prefix>/share/ftnav/python when installed next to this executable, else the source tree
+// <prefix>/FTNAV_PYTHON_INSTALL_DIR (the interpreter's site directory, cmake/python_install_dir.cmake)
+// when installed next to this executable, else the source tree
 // (and the build tree's python/ for the compiled _ftnav, which they use when it is there).
 // The Python side prints its own one-line errors; its exit code (2 bad input, 1 I/O) is ours.
 #include <spawn.h>
@@ -27,7 +28,7 @@
 #define FTNAV_PYTHON_BUILD_DIR ""
 #endif
 #ifndef FTNAV_PYTHON_INSTALL_DIR
-#define FTNAV_PYTHON_INSTALL_DIR "share/ftnav/python"
+#define FTNAV_PYTHON_INSTALL_DIR "lib/python3/dist-packages"
 #endif
 
 extern char** environ;
