@@ -65,6 +65,15 @@ if(FTNAV_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_plot.py)
   set_tests_properties(python_module python_plot PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
+  # `pip install` of the source tree into a fresh venv, then import ftnav, python -m ftnav and
+  # examples/python/*.py from outside the tree (python/tests/pip_install_check.py). It builds
+  # the library and _ftnav once more (Release, CMAKE_BUILD_PARALLEL_LEVEL=2): about 2 minutes.
+  # Label "packaging": the asan preset skips it.
+  add_test(NAME python_pip_install
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install_check.py
+                   ${PROJECT_SOURCE_DIR} $<TARGET_FILE:ftnav>)
+  set_tests_properties(python_pip_install PROPERTIES LABELS packaging TIMEOUT 1500
+                       ENVIRONMENT "CMAKE_BUILD_PARALLEL_LEVEL=2;CMAKE=${CMAKE_COMMAND}")
   if(EXISTS /usr/bin/chromium)
     add_test(NAME python_viewer_chromium
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

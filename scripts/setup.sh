@@ -8,6 +8,9 @@ packages=(build-essential cmake git pkg-config
 # scripts/fuzz.sh (scripts/test.sh runs it unless FTNAV_QUICK=1): clang, and the libFuzzer and
 # sanitizer runtimes (libclang_rt.fuzzer-x86_64.a), which clang-14 only recommends
 packages+=(clang-14 libclang-rt-14-dev)
+# `pip install .` (ctest python_pip_install): a venv (its pip and setuptools come from
+# python3.11-venv's bundled wheels), setuptools' backend and bdist_wheel
+packages+=(python3-venv python3-setuptools python3-wheel)
 # the viewer's browser test and the optional animation export
 [ "${FTNAV_NO_BROWSER:-0}" = 1 ] || packages+=(chromium)
 missing=()
