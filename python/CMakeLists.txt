@@ -67,7 +67,7 @@ if(FTNAV_BUILD_TESTS)
   set_tests_properties(python_module python_plot PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
   # `pip install` of the source tree into a fresh venv, then import ftnav, python -m ftnav and
   # examples/python/*.py from outside the tree (python/tests/pip_install_check.py). It builds
-  # the library and _ftnav once more (Release, CMAKE_BUILD_PARALLEL_LEVEL=2): about 2 minutes.
+  # the library and _ftnav once more (Release, CMAKE_BUILD_PARALLEL_LEVEL=2): 3 minutes or so.
   # Label "packaging": the asan preset skips it.
   add_test(NAME python_pip_install
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/pip_install_check.py

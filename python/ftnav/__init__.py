@@ -39,7 +39,7 @@ def __getattr__(name):
         raise ImportError(
             "ftnav." + name + " needs the compiled module _ftnav, which was not found ("
             + str(_import_error) + "); build the project with pybind11-dev installed and put "
-            "<build>/python on PYTHONPATH")
+            "<build>/python on PYTHONPATH, or install it (docs/python.md, Install)")
     raise AttributeError("module 'ftnav' has no attribute " + repr(name))
 
 
