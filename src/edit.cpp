@@ -256,6 +256,7 @@ std::uint64_t add_agent(Model& model, State& st, Workspace&, const AgentSpec& a,
   st.arrived.push_back(0);
   st.target.resize((n + 1) * dim, 0.0);
   st.leg.push_back(0);
+  if (!st.nominal.empty()) st.nominal.resize((n + 1) * dim, 0.0);
   for (std::size_t& j : st.neighborhood.nearest)
     if (j >= n) ++j;  // static agents are numbered after the kinetic ones
   st.neighborhood.nearest.push_back(0);
@@ -306,7 +307,7 @@ void remove_agent(Model& model, State& st, Workspace&, std::uint64_t id, const s
   erase_points(e.route_start, e.route, n, i, dim);
 
   if (st.arrived[i]) --st.arrived_count;
-  for (auto* v : {&st.x, &st.v, &st.velocity, &st.target, &st.goal_origin}) erase_rows(*v, i, dim);
+  for (auto* v : {&st.x, &st.v, &st.velocity, &st.target, &st.goal_origin, &st.nominal}) erase_rows(*v, i, dim);
   for (auto* v : {&st.barrier, &st.barrier_prev, &st.arrival_time, &st.path_length, &st.added_at, &st.goal_set_at,
                   &st.neighborhood.distance})
     erase_rows(*v, i, 1);

@@ -33,7 +33,7 @@ void rk45_end_point(const Model& model, const State& st, Workspace::Impl& ws, do
     find_nearest_obstacles(s, model.obstacles(), x, stage.neighborhood);
     dxdt.resize(n * dim);
     ControlStats ignored;  // counters count the evaluations at the start of steps only
-    model.controller().compute({s, stage, stage.neighborhood, ws.stage_grid, true, model.obstacles()},
+    model.controller().compute({s, stage, stage.neighborhood, ws.stage_grid, true, model.obstacles(), st.nominal},
                                st.controller.get(), dxdt, ignored);
     for (std::size_t i = 0; i < n; ++i)
       if (st.arrived[i])

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "ftnav/controller_registry.hpp"
+#include "ftnav/error.hpp"
 #include "parallel.hpp"
 #include "step_stages.hpp"
 
@@ -107,7 +108,25 @@ void Simulation::apply_due_events() {
 void Simulation::settle() {
   apply_due_events();
   if (events_due_after_arrival()) state_.stop_reason.clear();  // every agent waits for the next event
+  if (nominal_source_ && nominal_step_ != state_.steps) {
+    nominal_step_ = state_.steps;
+    std::vector<double> nominal(state_.x.size(), 0.0);
+    nominal_source_(state_, nominal);
+    set_nominal(nominal);
+  }
   refresh(model_, state_, workspace_);
+}
+
+void Simulation::set_nominal(std::span<const double> nominal) {
+  if (nominal.size() != state_.x.size())
+    throw InputError("set_nominal", "nominal", "expected " + std::to_string(state_.x.size()) + " numbers (N x dimension), got " +
+                                                   std::to_string(nominal.size()));
+  for (std::size_t k = 0; k < nominal.size(); ++k)
+    if (!std::isfinite(nominal[k]))
+      throw InputError("set_nominal", "nominal", "not finite at agent row " +
+                                                     std::to_string(k / static_cast<std::size_t>(model_.scenario().dimension)));
+  state_.nominal.assign(nominal.begin(), nominal.end());
+  state_.stale = true;  // the velocity from the new nominal (the counters are not counted twice)
 }
 
 bool Simulation::step() {

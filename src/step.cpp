@@ -154,8 +154,8 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   update_metrics(model, st, ws);
 
   // stage: control
-  model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles()}, st.controller.get(),
-                             st.velocity, st.control);
+  model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles(), st.nominal},
+                             st.controller.get(), st.velocity, st.control);
   parallel_for(n, [&](std::size_t i) {
     if (st.arrived[i])
       for (std::size_t k = 0; k < dim; ++k) st.velocity[i * dim + k] = 0.0;

@@ -38,6 +38,8 @@ struct ControlInput {
   bool intermediate = false;
   /// The obstacles and the walls of a box workspace (ObstacleMap::none() if there are none).
   const ObstacleMap& obstacles = ObstacleMap::none();
+  /// (N x dimension) the caller's nominal velocities [m/s] (State::nominal); empty: none given.
+  std::span<const double> nominal = {};
 };
 
 class Controller {

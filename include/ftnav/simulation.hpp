@@ -60,6 +60,17 @@ class Simulation {
   void remove_agent(std::uint64_t id);
   void set_goal(std::uint64_t id, std::span<const double> goal, std::span<const double> waypoints = {});
   void set_max_speed(std::uint64_t id, double max_speed);
+  /// The caller's nominal velocities (N x dimension) [m/s] at the current state, for a
+  /// controller that takes one (lbf's option nominal "external"): the velocity applied is the
+  /// one nearest to them that keeps lbf's clearance rows. Kept until given again (0 before the
+  /// first call); the state is evaluated again with them. Throws InputError for a wrong size
+  /// or a non-finite value, with nothing changed.
+  void set_nominal(std::span<const double> nominal);
+  /// A function that gives the nominal velocities at every state (as set_nominal, called when
+  /// a state is settled); empty: none.
+  using NominalSource = std::function<void(const State& state, std::span<double> nominal)>;
+  void set_nominal_source(NominalSource source) { nominal_source_ = std::move(source); }
+
   /// The events applied so far (the scenario's and the edits above), in order.
   const std::vector<Event>& events() const { return log_; }
   /// The scenario as it was made, its events those applied so far and those still to come:
@@ -116,6 +127,8 @@ class Simulation {
   std::size_t next_event_ = 0;   ///< the first not applied
   std::vector<Event> log_;       ///< applied so far
   std::shared_ptr<const Scenario> initial_;  ///< the scenario as made (kept at the first edit)
+  NominalSource nominal_source_;
+  std::int64_t nominal_step_ = -1;  ///< the state the source gave nominal velocities for
   Recorder* recorder_ = nullptr;
   std::int64_t record_every_ = 1;
   std::int64_t last_recorded_ = -1;

@@ -95,6 +95,8 @@ struct State {
                                ///< route point, or its goal tau_i once past them [m]
   std::vector<std::uint32_t> leg;  ///< (N) route points agent i has passed; its goal when
                                    ///< leg_i = Scenario::route_length(i)
+  std::vector<double> nominal;  ///< (N x dimension) the caller's nominal velocity at x [m/s], for a
+                                ///< controller that takes one (lbf's nominal "external"); empty: 0
 
   // what the stages derive at x (t): neighbours, the barrier, the next velocity
   Neighborhood neighborhood;   ///< nearest agent of each kinetic agent at x

@@ -301,6 +301,17 @@ void bind_edits(py::class_<PySimulation>& c) {
       .def(
           "remove_agent", [](PySimulation& sim, py::handle agent) { sim.remove_agent(id_arg("remove_agent", agent)); },
           py::arg("agent"), "removes agent `agent` (an id); the summary keeps its outcome with removed_at")
+      .def(
+          "set_nominal",
+          [](PySimulation& sim, py::handle nominal) {
+            const int dim = sim.scenario().dimension;
+            const std::vector<double> v = points_arg("set_nominal", "nominal", nominal, dim, false);
+            sim.set_nominal(v);
+          },
+          py::arg("nominal"),
+          "the caller's nominal velocities (N x dimension) [m/s] at the current state, rows as x, for lbf "
+          "with option nominal \"external\": the next step applies the nearest velocities that keep lbf's "
+          "clearance rows (sim.v shows them)")
       .def_property_readonly(
           "events",
           [](const PySimulation& sim) {

@@ -6,6 +6,8 @@
 //     v_nom = -k1 ||e||^(alpha-1) e          (option nominal = "goal", the default: the
 //                                             finite-time law towards the goal)
 //     v_nom = -k1 ||g||^(alpha-1) g          (nominal = "barrier": the paper's gradient term)
+//     v_nom = the caller's, each step         (nominal = "external": State::nominal, a user's
+//                                             own policy; only levels 2 and 3 below, no detours)
 // onto the rows of the first acceptable level (a level whose rows leave nothing, or whose
 // result is not acceptable, gives way to the next):
 //     clearance  d/dt ||x_i - x_j|| >= -kappa (d - d_c')   -u . v_i <= kappa (d - d_c') - u . v_j
@@ -47,6 +49,7 @@ struct LbfOptions {
   double deadlock_window = 1.0; ///< [s] an agent that gets less than deadlock_progress closer
   double deadlock_progress = 0.1;  ///< [m] to its goal over a window is deadlocked
   bool goal_nominal = true;     ///< v_nom = -k1 ||e||^(alpha-1) e (goal); else the paper's gradient
+  bool external_nominal = false;  ///< v_nom = the caller's (State::nominal): clearance levels only
   double clearance_radius = 4.0;   ///< [m] agents closer than this get a clearance row; set to 2 d_c
 };
 
@@ -90,7 +93,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   void run(const ControlInput& in, LbfWorkspace& w, std::span<double> v, ControlStats& stats) const {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
-    if (!in.intermediate) update_deadlocks<D>(in, w.memory, stats);
+    // the caller's nominal is the caller's policy: no deadlock detours of lbf's own
+    if (!in.intermediate && !o_.external_nominal) update_deadlocks<D>(in, w.memory, stats);
 
     // with obstacles, an agent whose barrier neighbour is an obstacle point is solved alone
     const std::vector<std::size_t>* nearest = &in.neighborhood.nearest;
@@ -153,6 +157,10 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       r.rate = p.k1 * std::pow(gn, p.alpha + 1.0);
     }
     if (goal) r.v_nom = -p.k1 * std::pow(r.b.e2, 0.5 * (p.alpha - 1.0)) * r.b.e;
+    if (o_.external_nominal) {
+      r.v_nom = in.nominal.empty() ? Vec<D>::Zero() : Vec<D>(row<D>(in.nominal.data(), i));
+      return r;
+    }
     if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
       // the speed the attractive part alone would command, around the neighbour
       const double speed = p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
@@ -273,7 +281,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const double hv = r.b.h.dot(v_j);
     const bool j_moving = j < n && !in.state.arrived[j];
     SmallVec w0 = r.v_nom, w(D);
-    int level = memory[i].detour_left > 0.0 ? 2 : 0;
+    // the caller's nominal keeps the clearance rows only (levels 2 and 3): B is the caller's
+    int level = memory[i].detour_left > 0.0 || o_.external_nominal ? 2 : 0;
     for (;; ++level) {
       const int m = (level < 2 ? 2 : 1) + c;
       SmallRows A(m, D);
@@ -318,7 +327,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     SmallVec w0(2 * D), w(2 * D);
     w0 << ri.v_nom, rj.v_nom;
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
-    int level = detour ? 2 : 0;
+    int level = detour || o_.external_nominal ? 2 : 0;
     for (;; ++level) {
       // rows: clearance of the pair, crowd rows of each, then (agents not at their goal) each
       // agent's barrier row
@@ -402,7 +411,11 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
                                            : Vec<D>(row<D>(agent_position(in.scenario, in.state, j), 0));
   }
 
-  static void count_level(int level, bool detour, ControlStats& stats) {
+  void count_level(int level, bool detour, ControlStats& stats) const {
+    if (o_.external_nominal) {  // B is not lbf's to keep: only a clearance row that failed counts
+      if (level >= 3) ++stats.infeasible_events;
+      return;
+    }
     if (detour) return;  // a detour gives up the rate on purpose; counted as a deadlock
     if (level >= 1) ++stats.rate_relaxed;
     if (level >= 2) ++stats.barrier_relaxed;
@@ -467,8 +480,9 @@ ControllerInfo controller_lbf() {
        O::number("max_speed", "0 (none)", 0.0, 1e12, "the same limit under the name the baselines give it"),
        O::number("deadlock_window", "1", 1e-9, 1e9, "[s] window of the progress check"),
        O::number("deadlock_progress", "0.1", 0.0, 1e9, "[m] an agent that gets less closer to its goal in a window is deadlocked"),
-       O::choice("nominal", {"goal", "barrier"},
-                 "v_nom: the finite-time law towards the goal, or the paper's gradient -k1 ||g||^(alpha-1) g"),
+       O::choice("nominal", {"goal", "barrier", "external"},
+                 "v_nom: the finite-time law towards the goal, the paper's gradient -k1 ||g||^(alpha-1) g, or the "
+                 "caller's own each step (Simulation::set_nominal; then only the clearance rows are kept)"),
        O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row")
            .at_least("d_c", [](const Scenario& s) { return s.params.d_c; })},
       [](const Scenario& s, const OptionReader& o) {
@@ -483,6 +497,7 @@ ControllerInfo controller_lbf() {
         opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress);
         opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
         opt.goal_nominal = o.choice("nominal") == "goal";
+        opt.external_nominal = o.choice("nominal") == "external";
         return std::make_unique<Lbf>(s, opt);
       }};
 }
