@@ -26,6 +26,7 @@
 // nearest agent with a fixed rotational sense, starting at level 2, with the clearance still hard.
 #include <cmath>
 
+#include "solvers/clearance_rows.hpp"
 #include "solvers/neighbor_order.hpp"
 #include "solvers/task_levels.hpp"
 #include "solvers/projection.hpp"
@@ -185,69 +186,49 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const Vec<D> x_i = row<D>(in.state.x.data(), i);
     // d2: the order, d^2 or (radii of their own) d - r_k; k: the agent, or N + M + q for the
     // q-th obstacle contact kept
-    struct Near { double d2; std::size_t k; };
-    Near best[kCrowd];
-    int c = 0;
-    auto offer = [&](const Near& cand) {
-      auto before = [](const Near& x, const Near& y) { return x.d2 < y.d2 || (x.d2 == y.d2 && x.k < y.k); };
-      if (c == kCrowd && !before(cand, best[c - 1])) return;
-      int pos = c < kCrowd ? c++ : c - 1;
-      while (pos > 0 && before(cand, best[pos - 1])) {
-        best[pos] = best[pos - 1];
-        --pos;
-      }
-      best[pos] = cand;
-    };
+    ClosestFirst<kCrowd> crowd;  // solvers/clearance_rows.hpp
     // every other agent is at least as far as the nearest: none within the radius (the margin
     // covers the rounding of the two distances)
     if (in.neighborhood.distance[i] <= reach * (1.0 + 1e-9))
       in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
         if (k == i || k == skip || k == skip2) return;
-        Near cand{d2, k};
+        ClosestFirst<kCrowd>::Near cand{d2, k};
         if (!uniform_) {
           const double excess_k = s.radius_of(k) - s.params.r, radius = o_.clearance_radius + excess_i + excess_k;
           if (d2 > radius * radius) return;
-          cand.d2 = std::sqrt(d2) - excess_k;
+          cand.key = std::sqrt(d2) - excess_k;
         }
-        offer(cand);
+        crowd.offer(cand);
       });
     // obstacle parts within the clearance radius (a point of radius 0: its excess is -r) are
     // candidates beside the agents, static ones (full responsibility), ordered with them by
     // clearance; the part that is i's barrier neighbour (skip = kObstacle) has its exact row
-    // (a contact is kept in a slot no entry of best names: there are kCrowd + 1 slots)
+    // (a contact is kept in a slot no entry of the crowd names: there are kCrowd + 1 slots)
     ObstacleContact kept[kCrowd + 1];
     if (!in.obstacles.empty()) {
       const std::uint32_t skip_part = skip == BarrierNeighbor::kObstacle ? in.neighborhood.obstacle[i].part
                                                                          : std::numeric_limits<std::uint32_t>::max();
       in.obstacles.for_each_near(x_i.data(), o_.clearance_radius + excess_i - s.params.r, [&](const ObstacleContact& oc) {
         if (oc.part == skip_part) return;
-        auto taken = [&](std::size_t slot) {
-          for (int q = 0; q < c; ++q)
-            if (best[q].k == n + s.M() + slot) return true;
-          return false;
-        };
         std::size_t slot = 0;
-        while (taken(slot)) ++slot;
+        while (crowd.holds(n + s.M() + slot)) ++slot;
         const double key = oc.distance + s.params.r;
         kept[slot] = oc;
-        offer({uniform_ ? key * key : key, n + s.M() + slot});
+        crowd.offer({uniform_ ? key * key : key, n + s.M() + slot});
       });
     }
-    for (int q = 0; q < c; ++q) {
-      const std::size_t k = best[q].k;
+    for (int q = 0; q < crowd.count; ++q) {
+      const std::size_t k = crowd.best[q].k;
       if (k >= n + s.M()) {  // an obstacle part: -n . v_i <= kappa (d - floor)
         const ObstacleContact& oc = kept[k - n - s.M()];
-        a[q] = -Vec<D>(row<D>(oc.normal, 0));
-        rhs[q] = o_.kappa * (oc.distance - clearance_floor(s, i, BarrierNeighbor::kObstacle));
+        obstacle_row<D>(oc.normal, oc.distance, o_.kappa, clearance_floor(s, i, BarrierNeighbor::kObstacle), a[q], rhs[q]);
         continue;
       }
-      const Vec<D> diff = x_i - row<D>(agent_position(s, in.state, k), 0);
-      const double d = diff.norm();
       const bool moving = k < n && !in.state.arrived[k];
-      a[q] = d > 0.0 ? Vec<D>(-diff / d) : Vec<D>(Vec<D>::Zero());
-      rhs[q] = (moving ? 0.5 : 1.0) * o_.kappa * (d - clearance_floor(s, i, k));
+      clearance_row<D>(x_i, row<D>(agent_position(s, in.state, k), 0), moving ? 0.5 : 1.0, o_.kappa,
+                       clearance_floor(s, i, k), a[q], rhs[q]);
     }
-    return c;
+    return crowd.count;
   }
 
   // levels: 0 {rate, safety, clearance}, 1 {safety, clearance}, 2 {clearance}, 3 {clearance
