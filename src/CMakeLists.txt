@@ -33,6 +33,7 @@ add_library(ftnav_core
   output.cpp
   resolve.cpp
   routing.cpp
+  safety_filter.cpp
   scenario_io.cpp
   scenario_write.cpp
   integrate.cpp
