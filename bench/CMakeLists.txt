@@ -11,3 +11,8 @@ string(TOUPPER "${CMAKE_BUILD_TYPE}" FTNAV_BENCH_BUILD_TYPE)
 target_compile_definitions(ftnav_bench PRIVATE
   FTNAV_VERSION="${PROJECT_VERSION}"
   FTNAV_BUILD_FLAGS="${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_${FTNAV_BENCH_BUILD_TYPE}} -ffp-contract=off ${OpenMP_CXX_FLAGS}")
+
+# the safety filter (include/ftnav/safety_filter.hpp): agent-filters per second
+add_executable(ftnav_bench_safety_filter bench_safety_filter.cpp)
+target_link_libraries(ftnav_bench_safety_filter PRIVATE ftnav::ftnav benchmark::benchmark)
+target_compile_options(ftnav_bench_safety_filter PRIVATE -Wall -Wextra)

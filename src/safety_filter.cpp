@@ -122,7 +122,9 @@ struct SafetyFilter::Impl {
   UniformGrid grid;
   std::size_t grid_n = kNone;           ///< agents in the grid's kinetic layer (kNone: unbuilt)
   std::vector<std::size_t> nearest;     ///< (N) nearest agent, kNone if none
-  std::vector<double> distance;         ///< (N) its distance [m]
+  std::vector<double> crowd_a;          ///< (N x kCrowd x dim) each agent's crowd rows a . v <= b
+  std::vector<double> crowd_b;          ///< (N x kCrowd) [m/s]
+  std::vector<std::uint8_t> crowd_count;  ///< (N) rows in use
   std::vector<std::uint8_t> arrived;    ///< (N) all 0: every kinetic agent moves
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
@@ -142,7 +144,7 @@ namespace {
 /// One call of the filter in dimension D: the rows, the solves and the step check.
 template <int D>
 struct Pass {
-  const SafetyFilter::Impl& f;
+  SafetyFilter::Impl& f;
   std::span<const double> x, vd, radius;
   std::span<double> v;
   std::span<std::uint8_t> flag;
@@ -169,7 +171,8 @@ struct Pass {
   }
   Vec<D> vel(std::size_t k) const { return k < n ? Vec<D>(row<D>(v.data(), k)) : Vec<D>(Vec<D>::Zero()); }
 
-  void crowd(std::size_t i, std::size_t skip, Rows& out) const;
+  void gather(std::size_t i) const;
+  void crowd(std::size_t i, Rows& out) const;
   bool project_alone(std::size_t i, const Vec<D>* a0, double b0, const Rows& c) const;
   void solve_single(std::size_t i, std::size_t j) const;
   void solve_pair(std::size_t i, std::size_t j) const;
@@ -177,27 +180,37 @@ struct Pass {
   bool offends(std::size_t i, double v_max) const;
 };
 
-// The crowd rows of agent i (its nearest, `skip`, has a row of its own): at most kCrowd agents
-// or obstacle parts within the clearance radius, least clearance first (lbf's crowd_rows).
+// One grid query per agent: its nearest agent (as UniformGrid::nearest: least d^2, ties to
+// the lowest index; the grid's search when none is within reach) and its crowd rows: at most
+// kCrowd agents (the nearest left out: it has a row of its own) or obstacle parts within the
+// clearance radius, least clearance first (lbf's crowd_rows). Kept per agent for the solves:
+// top kCrowd + 1 less the nearest is top kCrowd of the others.
 template <int D>
-void Pass<D>::crowd(std::size_t i, std::size_t skip, Rows& out) const {
+void Pass<D>::gather(std::size_t i) const {
   const std::size_t m = f.static_radius.size();
   const double r = f.o.r, excess_i = radius_of(i) - r;
   const double reach = cr + excess_i + excess_max;  // the widest pair's radius [m]
   const Vec<D> x_i = pos(i);
-  ClosestFirst<kCrowd> best;
-  if (f.distance[i] <= reach * (1.0 + 1e-9))
-    f.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
-      if (k == i || k == skip) return;
-      ClosestFirst<kCrowd>::Near cand{d2, k};
-      if (!uniform) {
-        const double excess_k = radius_of(k) - r, rad = cr + excess_i + excess_k;
-        if (d2 > rad * rad) return;
-        cand.key = std::sqrt(d2) - excess_k;
-      }
-      best.offer(cand);
-    });
-  ObstacleContact kept[kCrowd + 1];  // a contact in a slot no entry of the crowd names
+  ClosestFirst<kCrowd + 1> best;
+  double near_d2 = std::numeric_limits<double>::infinity();
+  std::size_t near = kNone;
+  f.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
+    if (k == i) return;
+    if (d2 < near_d2 || (d2 == near_d2 && k < near)) near_d2 = d2, near = k;
+    ClosestFirst<kCrowd + 1>::Near cand{d2, k};
+    if (!uniform) {
+      const double excess_k = radius_of(k) - r, rad = cr + excess_i + excess_k;
+      if (d2 > rad * rad) return;
+      cand.key = std::sqrt(d2) - excess_k;
+    }
+    best.offer(cand);
+  });
+  if (near == kNone) {
+    const Nearest q = f.grid.nearest(i);
+    near = q.index;
+  }
+  f.nearest[i] = near;
+  ObstacleContact kept[kCrowd + 2];  // a contact in a slot no entry of the crowd names
   f.map.for_each_near(x_i.data(), cr + excess_i - r, [&](const ObstacleContact& oc) {
     std::size_t slot = 0;
     while (best.holds(n + m + slot)) ++slot;
@@ -205,15 +218,30 @@ void Pass<D>::crowd(std::size_t i, std::size_t skip, Rows& out) const {
     kept[slot] = oc;
     best.offer({uniform ? key * key : key, n + m + slot});
   });
-  out.c = best.count;
-  for (int q = 0; q < best.count; ++q) {
+  int c = 0;
+  double* a = &f.crowd_a[i * kCrowd * D];
+  double* b = &f.crowd_b[i * kCrowd];
+  for (int q = 0; q < best.count && c < kCrowd; ++q) {
     const std::size_t k = best.best[q].k;
+    if (k == near) continue;
+    Vec<D> aq;
     if (k >= n + m) {  // an obstacle part, at the obstacle clearance d_c + (r_i - r) - r
       const ObstacleContact& oc = kept[k - n - m];
-      obstacle_row<D>(oc.normal, oc.distance, kappa, (f.o.d_c + excess_i - r) * kFloorMargin, out.a[q], out.b[q]);
-      continue;
+      obstacle_row<D>(oc.normal, oc.distance, kappa, (f.o.d_c + excess_i - r) * kFloorMargin, aq, b[c]);
+    } else {
+      clearance_row<D>(x_i, pos(k), k < n ? 0.5 : 1.0, kappa, safety(i, k) * kFloorMargin, aq, b[c]);
     }
-    clearance_row<D>(x_i, pos(k), k < n ? 0.5 : 1.0, kappa, safety(i, k) * kFloorMargin, out.a[q], out.b[q]);
+    row<D>(a, c++) = aq;
+  }
+  f.crowd_count[i] = static_cast<std::uint8_t>(c);
+}
+
+template <int D>
+void Pass<D>::crowd(std::size_t i, Rows& out) const {
+  out.c = f.crowd_count[i];
+  for (int q = 0; q < out.c; ++q) {
+    out.a[q] = row<D>(&f.crowd_a[i * kCrowd * D], static_cast<std::size_t>(q));
+    out.b[q] = f.crowd_b[i * kCrowd + static_cast<std::size_t>(q)];
   }
 }
 
@@ -254,7 +282,7 @@ void Pass<D>::fallback(std::size_t i, std::size_t j, const Rows& c) const {
 template <int D>
 void Pass<D>::solve_single(std::size_t i, std::size_t j) const {
   Rows c;
-  crowd(i, j, c);
+  crowd(i, c);
   flag[i] = kSafeRows;
   Vec<D> a0;
   double b0 = 0.0;
@@ -271,8 +299,8 @@ void Pass<D>::solve_single(std::size_t i, std::size_t j) const {
 template <int D>
 void Pass<D>::solve_pair(std::size_t i, std::size_t j) const {
   Rows ci, cj;
-  crowd(i, j, ci);
-  crowd(j, i, cj);
+  crowd(i, ci);
+  crowd(j, cj);
   const int m = 1 + ci.c + cj.c;
   SmallRows A = SmallRows::Zero(m, 2 * D);
   SmallRhs b(m);
@@ -345,14 +373,12 @@ void SafetyFilter::Impl::run(std::span<const double> x, std::span<const double> 
   else grid.update(x);
   grid_n = n;
   nearest.resize(n);
-  distance.resize(n);
+  crowd_a.resize(n * kCrowd * D);
+  crowd_b.resize(n * kCrowd);
+  crowd_count.resize(n);
   arrived.assign(n, 0);
   offends.assign(n, 0);
-  parallel_for(n, [&](std::size_t i) {
-    const Nearest q = grid.nearest(i);
-    nearest[i] = q.index;
-    distance[i] = q.distance;
-  });
+  parallel_for_in(grid.order(), [&](std::size_t i) { p.gather(i); });
   neighbor_order(n, nearest, arrived, tasks, order_state, order_stack);
   order_by_level(n, tasks, level_start, level_scratch);
   for (std::size_t l = 0; l + 1 < level_start.size(); ++l)

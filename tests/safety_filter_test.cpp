@@ -56,7 +56,10 @@ Config dense(int dim, std::size_t n, double speed, std::uint64_t seed, bool radi
   c.dim = dim;
   while (c.x.size() < n * dim) {
     double p[3] = {0, 0, 0}, s = 0.0;
-    for (int k = 0; k < dim; ++k) s += (p[k] = R * u(rng)) * p[k];
+    for (int k = 0; k < dim; ++k) {
+      p[k] = R * u(rng);
+      s += p[k] * p[k];
+    }
     if (s > R * R) continue;
     const double rp = radii ? ur(rng) : r;
     bool ok = true;
@@ -163,7 +166,10 @@ struct Reference {
   // a . v <= b rows of agent i against k: a = -(x_i - x_k)/d, b = share kappa (d - floor)
   void row(std::size_t i, std::size_t k, double share, double* a, double& b) const {
     double d2 = 0.0, diff[3];
-    for (int q = 0; q < c.dim; ++q) d2 += (diff[q] = c.x[i * c.dim + q] - c.x[k * c.dim + q]) * diff[q];
+    for (int q = 0; q < c.dim; ++q) {
+      diff[q] = c.x[i * c.dim + q] - c.x[k * c.dim + q];
+      d2 += diff[q] * diff[q];
+    }
     const double d = std::sqrt(d2);
     for (int q = 0; q < c.dim; ++q) a[q] = -diff[q] / d;
     b = share * kappa * (d - floor());
