@@ -24,7 +24,7 @@ endif()
 message(STATUS "ftnav: Python module _ftnav for ${Python3_EXECUTABLE} (${Python3_VERSION}), "
                "pybind11 ${pybind11_VERSION}")
 
-pybind11_add_module(_ftnav MODULE src/module.cpp)
+pybind11_add_module(_ftnav MODULE src/module.cpp src/safety_filter_binding.cpp)
 target_link_libraries(_ftnav PRIVATE ftnav::ftnav)
 target_include_directories(_ftnav PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the grid, for nearest()
 target_compile_options(_ftnav PRIVATE -Wall -Wextra)
@@ -46,7 +46,13 @@ if(FTNAV_BUILD_TESTS)
   add_test(NAME python_plot
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_plot.py)
-  set_tests_properties(python_module python_plot PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
+  add_test(NAME python_safety_filter
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_safety_filter.py)
+  add_test(NAME python_examples
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_examples.py)
+  set_tests_properties(python_module python_plot python_safety_filter python_examples PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
   if(EXISTS /usr/bin/chromium)
     add_test(NAME python_viewer_chromium
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

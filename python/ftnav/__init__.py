@@ -27,9 +27,10 @@ except ImportError as _e:  # the figures and the viewer work without it
     _import_error = _e
 else:
     from _ftnav import InputError, IoError, Scenario, Simulation, controllers, scenarios, nearest
+    from _ftnav import safety_filter
 
 __all__ = ["load_scenario", "scenario_from_arrays", "Scenario", "Simulation", "controllers",
-           "scenarios", "nearest", "InputError", "IoError"]
+           "scenarios", "nearest", "InputError", "IoError", "safety_filter"]
 
 _NEEDS_MODULE = set(__all__) - {"load_scenario", "scenario_from_arrays"}
 

@@ -212,8 +212,10 @@ py::array_t<double> read_csv(const std::string& path, std::size_t block_rows,
 
 }  // namespace
 
+void bind_safety_filter(pybind11::module_& m);  // safety_filter_binding.cpp
 PYBIND11_MODULE(_ftnav, m) {
   m.doc() = "ftnav: finite-time motion planning of multi-agent systems (C++ core)";
+  bind_safety_filter(m);
 
   // bad input: "source: field.path: problem", one line
   static py::exception<ftnav::InputError> input_error(m, "InputError", PyExc_ValueError);
