@@ -344,6 +344,9 @@ TEST(SafetyFilter, NoPairComesBelowItsSafetyDistanceDuringTheStep) {
           stopped += static_cast<int>(std::count(flags.begin(), flags.end(), kStopped));
           agents += 400;
         }
+  // the rows alone miss pairs at dt = 0.5 s (crowds beyond kCrowd, unreturned half rows,
+  // pairs beyond the clearance radius): the step check stopped them
+  EXPECT_GT(stopped, 0);
   RecordProperty("stopped_by_the_step_check", stopped);
   std::printf("stopped by the step check: %d of %d agents\n", stopped, agents);
 }
@@ -413,6 +416,29 @@ TEST(SafetyFilter, ObstaclesKeepTheirClearance) {
   double moving = 0.0;
   for (int i = 0; i < 12; ++i) moving += std::hypot(v[2 * i], v[2 * i + 1]);
   EXPECT_GT(moving, 1.0);
+}
+
+TEST(SafetyFilter, FallbackWhereNoVelocityMeetsTheRows) {
+  // an agent between two static agents, both closer than d_c: its rows ask it to move away
+  // from both; the fallback (half responsibility, no neighbour velocity) cannot either: v = 0
+  SafetyFilter f(SafetyFilterOptions{}, {-1.5, 0.0, 1.5, 0.0});
+  Config c;
+  c.x = {0.0, 0.0};
+  c.v = {0.3, 0.2};
+  Flags flags;
+  EXPECT_EQ(run(f, c, 0.1, &flags), std::vector<double>({0.0, 0.0}));
+  EXPECT_EQ(flags, Flags{kFallback});
+}
+
+TEST(SafetyFilter, ScratchReusedAcrossSizesGivesTheSameBits) {
+  const Config a = dense(2, 500, 2.0, 21), b = dense(2, 300, 2.0, 22);
+  SafetyFilter reused(SafetyFilterOptions{});
+  run(reused, a, 0.1);
+  Flags fr, ff;
+  const std::vector<double> vr = run(reused, b, 0.1, &fr);
+  SafetyFilter fresh(SafetyFilterOptions{});
+  EXPECT_EQ(vr, run(fresh, b, 0.1, &ff));
+  EXPECT_EQ(fr, ff);
 }
 
 TEST(SafetyFilter, ObstaclesFromTheScenarioFormat) {

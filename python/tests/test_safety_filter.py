@@ -81,12 +81,13 @@ def test_radius_static_and_obstacles():
     assert out4.shape == (2, 2)
 
 
-def test_fallback_flags_where_a_pair_starts_inside():
-    x = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.9]])  # all closer than d_c
-    v = np.zeros((3, 2))
-    out, flags = ftnav.safety_filter(x, v, 0.1, return_flags=True)
-    assert flags.shape == (3,)
-    assert np.all(np.isfinite(out))
+def test_fallback_flag_where_no_velocity_meets_the_rows():
+    # an agent between two static agents, both closer than d_c: v = 0, flag 1
+    x = np.array([[0.0, 0.0]])
+    out, flags = ftnav.safety_filter(x, np.array([[0.3, 0.2]]), 0.1,
+                                     static=np.array([[-1.5, 0.0], [1.5, 0.0]]), return_flags=True)
+    np.testing.assert_array_equal(out, [[0.0, 0.0]])
+    assert flags.tolist() == [1]
 
 
 @pytest.mark.parametrize("call, arg", [
