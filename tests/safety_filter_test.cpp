@@ -418,6 +418,55 @@ TEST(SafetyFilter, ObstaclesKeepTheirClearance) {
   EXPECT_GT(moving, 1.0);
 }
 
+// distance from point p to the segment [a, b] (2D)
+double to_segment(const double* p, const double* a, const double* b) {
+  const double ab[2] = {b[0] - a[0], b[1] - a[1]}, ap[2] = {p[0] - a[0], p[1] - a[1]};
+  const double t = std::clamp((ab[0] * ap[0] + ab[1] * ap[1]) / (ab[0] * ab[0] + ab[1] * ab[1]), 0.0, 1.0);
+  return std::hypot(ap[0] - t * ab[0], ap[1] - t * ab[1]);
+}
+
+TEST(SafetyFilter, PolygonAndSphereKeepTheirClearance) {
+  // 2D: a square [-2, 2]^2 as a polygon; 16 agents on a ring of radius 4.6 heading for its centre
+  const std::vector<double> sq = {-2, -2, 2, -2, 2, 2, -2, 2};
+  SafetyFilter f2(SafetyFilterOptions{}, {}, {}, {Obstacle{Obstacle::Shape::polygon, sq, 0.0, ""}});
+  Config c;
+  for (int k = 0; k < 12; ++k) {
+    const double a = 2.0 * M_PI * (k + 0.3) / 12;
+    c.x.insert(c.x.end(), {4.6 * std::cos(a), 4.6 * std::sin(a)});
+    c.v.insert(c.v.end(), {-6.0 * std::cos(a), -6.0 * std::sin(a)});
+  }
+  const double dt = 0.2;
+  const std::vector<double> v = run(f2, c, dt);
+  for (std::size_t i = 0; i < 12; ++i)
+    for (int s = 0; s <= 64; ++s) {
+      const double t = dt * s / 64.0, p[2] = {c.x[2 * i] + t * v[2 * i], c.x[2 * i + 1] + t * v[2 * i + 1]};
+      double d = INFINITY;
+      for (int e = 0; e < 4; ++e) d = std::min(d, to_segment(p, &sq[2 * e], &sq[2 * ((e + 1) % 4)]));
+      EXPECT_GE(d, 1.01 - 1e-9) << "agent " << i << " t " << t;
+    }
+  // 3D: a ball of radius 2 at the origin; agents on a sphere of radius 3.2 heading in
+  SafetyFilter f3({.dimension = 3}, {}, {}, {Obstacle{Obstacle::Shape::sphere, {0, 0, 0}, 2.0, ""}});
+  Config b;
+  b.dim = 3;
+  for (const double z : {-1.0, 0.0, 1.0})
+    for (int k = 0; k < 4; ++k) {
+      const double a = 2.0 * M_PI * k / 4 + z, rho = 3.2 * std::sqrt(1.0 - 0.25 * z * z);
+      b.x.insert(b.x.end(), {rho * std::cos(a), rho * std::sin(a), 1.6 * z});
+    }
+  for (std::size_t k = 0; k < b.x.size(); ++k) b.v.push_back(-4.0 * b.x[k]);
+  for (std::size_t i = 0; i < 12; ++i)  // the starts keep d_c (2.36 m the closest pair)
+    for (std::size_t j = i + 1; j < 12; ++j) ASSERT_GE(dist(&b.x[3 * i], &b.x[3 * j], 3), 2.0);
+  const std::vector<double> w = run(f3, b, dt);
+  EXPECT_EQ(broken_pairs(b, w, dt), 0);
+  for (std::size_t i = 0; i < b.x.size() / 3; ++i)
+    for (int s = 0; s <= 64; ++s) {
+      const double t = dt * s / 64.0;
+      double r2 = 0.0;
+      for (int k = 0; k < 3; ++k) r2 += std::pow(b.x[3 * i + k] + t * w[3 * i + k], 2);
+      EXPECT_GE(std::sqrt(r2) - 2.0, 1.01 - 1e-9) << "agent " << i;
+    }
+}
+
 TEST(SafetyFilter, FallbackWhereNoVelocityMeetsTheRows) {
   // an agent between two static agents, both closer than d_c: its rows ask it to move away
   // from both; the fallback (half responsibility, no neighbour velocity) cannot either: v = 0
