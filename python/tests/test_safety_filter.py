@@ -112,3 +112,22 @@ def test_bad_input_is_a_value_error_naming_the_argument(call, arg):
     v = np.zeros((3, 2))
     with pytest.raises(ValueError, match="safety_filter: " + arg):
         call(x, v)
+
+
+def test_concurrent_calls_from_threads_agree():
+    # the GIL is released during the filter; each call has its own filter and scratch
+    import threading
+    x, v = dense(20000, 2, seed=8)
+    want = ftnav.safety_filter(x, v, 0.1, threads=1)
+    got = [None] * 4
+
+    def work(k):
+        got[k] = ftnav.safety_filter(x, v, 0.1, threads=1)
+
+    threads = [threading.Thread(target=work, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for g in got:
+        np.testing.assert_array_equal(g, want)
