@@ -36,6 +36,7 @@ add_library(ftnav_core
   resolve.cpp
   routing.cpp
   run_writer.cpp
+  safety_filter.cpp
   scenario_io.cpp
   scenario_write.cpp
   integrate.cpp
