@@ -209,7 +209,7 @@ void set_max_speed(Model& model, State& st, Workspace&, std::uint64_t id, double
     c.fail("max_speed", "must be > 0 (or 0: none of its own), got " + fmt(max_speed));
   Scenario& e = ModelEdit::scenario(model);
   if (e.max_speed.empty()) e.max_speed.assign(e.N(), 0.0);
-  e.max_speed[i] = max_speed;
+  e.max_speed[i] = max_speed > 0.0 ? max_speed : e.default_max_speed;
   mark_stale(st);
 }
 
@@ -225,6 +225,7 @@ std::uint64_t add_agent(Model& model, State& st, Workspace&, const AgentSpec& a,
   if (!(p.d_c - 2.0 * p.r + 2.0 * radius > 0.0))
     c.fail("radius", "with the margin d_c - 2 r = " + fmt(p.d_c - 2.0 * p.r) + " it leaves no safety distance");
   if (!(std::isfinite(a.max_speed) && a.max_speed >= 0.0)) c.fail("max_speed", "must be > 0, got " + fmt(a.max_speed));
+  const double max_speed = a.max_speed > 0.0 ? a.max_speed : s.default_max_speed;
   const double clearance = p.d_c + (radius - p.r) - p.r;
   c.points(a.start, "start", true);
   c.placed(a.start.data(), clearance, "start");
@@ -240,9 +241,9 @@ std::uint64_t add_agent(Model& model, State& st, Workspace&, const AgentSpec& a,
     e.radius.resize(n, p.r);
     e.radius.push_back(radius);
   }
-  if (!e.max_speed.empty() || a.max_speed > 0.0) {
+  if (!e.max_speed.empty() || max_speed > 0.0) {
     e.max_speed.resize(n, 0.0);
-    e.max_speed.push_back(a.max_speed);
+    e.max_speed.push_back(max_speed);
   }
   for (auto* csr : {&e.waypoint_start, &e.route_start})
     if (!csr->empty()) csr->push_back(csr->back());
@@ -293,7 +294,7 @@ void remove_agent(Model& model, State& st, Workspace&, std::uint64_t id, const s
   const Scenario& s = model.scenario();
   const std::size_t n = s.N();
   if (n - 1 + s.M() < 2)
-    c.fail("agent", "it would leave one agent and no static agent: the barrier needs a nearest agent");
+    c.fail("agent", "it would leave fewer than two agents, kinetic and static: the barrier needs a nearest agent");
   AgentOutcome out = outcome_of(s, st, i);
   out.removed_at = st.t;
   st.removed.push_back(std::move(out));

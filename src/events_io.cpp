@@ -50,6 +50,7 @@ Event read_one(const json& j, const std::string& path, const Scenario& s) {
     e.agent = read_id(g.raw("agent"), g.at("agent"), src);
     e.max_speed = g.number("max_speed", 0.0);
     require(e.max_speed >= 0.0, g, "max_speed", "must be > 0 (or 0: none of its own), got " + fmt(e.max_speed));
+    if (e.max_speed == 0.0) e.max_speed = s.default_max_speed;  // the document's limit for all
   } else if (r.has("add")) {
     e.kind = Event::Kind::add;
     ObjectReader a(r.raw("add"), r.at("add"), src, {"start", "goal", "radius", "max_speed", "waypoints"});
@@ -59,7 +60,7 @@ Event read_one(const json& j, const std::string& path, const Scenario& s) {
     read_point(a.raw("goal"), s.dimension, a.at("goal"), src, e.added.goal);
     e.added.radius = a.number("radius", s.params.r);
     require(e.added.radius > 0.0, a, "radius", "must be > 0, got " + fmt(e.added.radius));
-    e.added.max_speed = a.number("max_speed", 0.0);
+    e.added.max_speed = a.number("max_speed", s.default_max_speed);  // the document's limit for all
     require(!a.has("max_speed") || e.added.max_speed > 0.0, a, "max_speed", "must be > 0, got " + fmt(e.added.max_speed));
     if (a.has("waypoints")) e.added.waypoints = read_points(a.raw("waypoints"), s.dimension, a.at("waypoints"), src);
   } else {

@@ -221,6 +221,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
   // the speed limit of every agent that gives none [m/s]; 0: none (each controller's own)
   const double max_speed = top.number("max_speed", 0.0);
   require(max_speed > 0.0 || !top.has("max_speed"), top, "max_speed", "must be > 0, got " + fmt(max_speed));
+  s.default_max_speed = max_speed;
 
   // kinetic agents: explicit, or from a generator
   std::vector<double> radius, speed;  // as given per agent (explicit agents)

@@ -161,6 +161,10 @@ std::uint64_t Simulation::add_agent(const AgentSpec& agent) {
   e.t = state_.t;
   e.kind = Event::Kind::add;
   e.added = agent;
+  // as applied: a rerun of the recorded scenario needs no default of this one's
+  const std::size_t i = slot_of(state_, id);
+  e.added.radius = model_.scenario().radius_of(i);
+  e.added.max_speed = model_.scenario().speed_limit(i, 0.0);
   log(std::move(e));
   return id;
 }
@@ -197,7 +201,7 @@ void Simulation::set_max_speed(std::uint64_t id, double max_speed) {
   e.t = state_.t;
   e.kind = Event::Kind::set_max_speed;
   e.agent = id;
-  e.max_speed = max_speed;
+  e.max_speed = model_.scenario().speed_limit(slot_of(state_, id), 0.0);  // as applied
   log(std::move(e));
 }
 

@@ -242,3 +242,33 @@ TEST(Edit, RunWriterWritesARunDirectoryKeyedByIds) {
 
 }  // namespace
 }  // namespace ftnav
+
+namespace ftnav {
+namespace {
+
+TEST(Edit, ARunThatHasArrivedWaitsOnlyForEventsBeforeTEnd) {
+  // a new goal at t = 100 > t_end = 40: the run ends when every agent has arrived
+  Simulation sim(scenario_of(crossing({{{"t", 100}, {"set_goal", {{"agent", 0}, {"goal", {-12, -4}}}}}})));
+  sim.run();
+  EXPECT_EQ(sim.state().stop_reason, "all arrived");
+  EXPECT_LT(sim.state().t, 40.0);
+}
+
+TEST(Edit, AnAgentAddedWithoutALimitGetsTheDocumentsTopLevelMaxSpeed) {
+  nlohmann::json doc = crossing({{{"t", 0.5}, {"add", {{"start", {0, 15}}, {"goal", {0, -15}}}}}});
+  doc["max_speed"] = 3.0;
+  Simulation sim(scenario_of(doc));
+  while (sim.state().t < 1.0) sim.step();
+  EXPECT_DOUBLE_EQ(sim.scenario().speed_limit(4, 0.0), 3.0);  // by the event
+  const std::uint64_t id = sim.add_agent({{15, 0}, {-15, -6}, 0.0, 0.0, {}});
+  EXPECT_DOUBLE_EQ(sim.scenario().speed_limit(slot_of(sim.state(), id), 0.0), 3.0);  // by hand
+  sim.set_max_speed(id, 1.0);
+  sim.set_max_speed(id, 0.0);  // back to the document's
+  EXPECT_DOUBLE_EQ(sim.scenario().speed_limit(slot_of(sim.state(), id), 0.0), 3.0);
+  // the log holds the limits as applied: the recorded scenario needs no top-level max_speed
+  EXPECT_DOUBLE_EQ(sim.events().back().max_speed, 3.0);
+  EXPECT_DOUBLE_EQ(sim.events()[1].added.max_speed, 3.0);
+}
+
+}  // namespace
+}  // namespace ftnav

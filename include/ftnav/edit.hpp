@@ -28,7 +28,8 @@ std::size_t slot_of(const State& state, std::uint64_t id);
 /// farther than its safety distance from every agent where it is now and from every static
 /// agent, and clear of the obstacles; its goal and waypoints as a scenario's (its goal farther
 /// than the safety distance from every other goal). With routing "visibility" its route is
-/// planned as a scenario's. O(N).
+/// planned as a scenario's. Without a max_speed of its own it gets the document's top-level
+/// one (Scenario::default_max_speed). O(N).
 std::uint64_t add_agent(Model& model, State& state, Workspace& ws, const AgentSpec& agent,
                         const std::string& field = "add_agent");
 
@@ -43,7 +44,8 @@ void remove_agent(Model& model, State& state, Workspace& ws, std::uint64_t id,
 void set_goal(Model& model, State& state, Workspace& ws, std::uint64_t id, std::span<const double> goal,
               std::span<const double> waypoints = {}, const std::string& field = "set_goal");
 
-/// A new speed limit of the agent's own [m/s], > 0; 0: none of its own (the controller's).
+/// A new speed limit of the agent's own [m/s], > 0; 0: the document's top-level max_speed
+/// (Scenario::default_max_speed), else none of its own (the controller's).
 void set_max_speed(Model& model, State& state, Workspace& ws, std::uint64_t id, double max_speed,
                    const std::string& field = "set_max_speed");
 

@@ -1,7 +1,8 @@
 // The scenario: everything that stays constant during a run (docs/theory.md, "Model").
 //
-// A Scenario is made once (from a file, a built-in name or code) and never changes while a
-// run goes on; the State (state.hpp) is what changes. Units: lengths in m, times in s,
+// A Scenario is made once (from a file, a built-in name or code) and never changes during a
+// step; the State (state.hpp) is what changes. Between steps its agents may change (edit.hpp,
+// the scenario's events). Units: lengths in m, times in s,
 // speeds in m/s. Agents are stored as flat arrays of shape (count x dimension).
 #pragma once
 
@@ -54,6 +55,9 @@ struct Scenario {
   std::vector<double> radius;     ///< (N) radii r_i [m], > 0; empty: every agent has params.r
   std::vector<double> max_speed;  ///< (N) speed limits [m/s], 0 for none given (the
                                   ///< controller's own then); empty: none given for any
+  double default_max_speed = 0.0;  ///< the document's top-level max_speed [m/s], 0: none: the limit
+                                   ///< of an agent added without one (not written back: each
+                                   ///< agent's own and each event's are)
 
   // static agents, velocity 0, indexed N + s for s in [0, M) wherever agents are numbered
   std::vector<double> static_position;  ///< (M x dimension) centres [m], fence included
@@ -71,7 +75,8 @@ struct Scenario {
   std::vector<double> route;  ///< (P x dimension) what agent i steers through before its goal:
                               ///< its waypoints, with routing the shortest path through them [m]
 
-  /// Changes during the run, in time order (ties in the order given); edit.hpp applies them.
+  /// Changes during the run, as given; they apply in time order (ties in the order given),
+  /// edit.hpp.
   std::vector<Event> events;
 
   std::size_t N() const { return start.size() / static_cast<std::size_t>(dimension); }

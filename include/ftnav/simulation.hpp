@@ -54,8 +54,9 @@ class Simulation {
   /// the run has stopped. A run whose agents have all arrived goes on while events are due.
   bool step();
 
-  /// Changes between steps (edit.hpp), at the current time; ids as edit.hpp. Each throws
-  /// InputError naming the argument, with nothing changed.
+  /// Changes between steps (edit.hpp), at the current time; ids as edit.hpp. Each applies the
+  /// scenario's events due at this state first (as the next step would), then throws
+  /// InputError naming the argument with nothing else changed, or logs the edit as applied.
   std::uint64_t add_agent(const AgentSpec& agent);
   void remove_agent(std::uint64_t id);
   void set_goal(std::uint64_t id, std::span<const double> goal, std::span<const double> waypoints = {});
@@ -114,8 +115,10 @@ class Simulation {
   void apply_due_events();
   void before_edit();
   void log(Event e);
+  // every agent has arrived, and an event is still to come before t_end: the run waits for it
   bool events_due_after_arrival() const {
-    return state_.stop_reason == "all arrived" && next_event_ < pending_.size();
+    return state_.stop_reason == "all arrived" && next_event_ < pending_.size() &&
+           pending_[next_event_].t <= model_.scenario().params.t_end && state_.steps < model_.max_steps();
   }
 
   Model model_;

@@ -278,7 +278,7 @@ void bind_edits(py::class_<PySimulation>& c) {
           [](PySimulation& sim, py::handle agent, double max_speed) {
             sim.set_max_speed(id_arg("set_max_speed", agent), max_speed);
           },
-          py::arg("agent"), py::arg("max_speed"), "agent's own speed limit [m/s]; 0: none of its own")
+          py::arg("agent"), py::arg("max_speed"), "agent's own speed limit [m/s]; 0: the scenario's top-level max_speed, else none of its own")
       .def(
           "add_agent",
           [](PySimulation& sim, py::handle start, py::handle goal, std::optional<double> radius,
