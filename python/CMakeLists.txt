@@ -58,22 +58,13 @@ if(FTNAV_BUILD_TESTS)
       "FTNAV_EXE=$<TARGET_FILE:ftnav>"
       "PYTHONDONTWRITEBYTECODE=1"
       "MPLBACKEND=Agg")
-  add_test(NAME python_module
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_module.py)
-  add_test(NAME python_plot
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_plot.py)
-  add_test(NAME python_safety_filter
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_safety_filter.py)
-  add_test(NAME python_examples
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_examples.py)
-  add_test(NAME python_edits
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
-                   ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_edits.py)
-  set_tests_properties(python_module python_plot python_edits python_safety_filter python_examples PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
+  # python/tests/test_<name>.py as ctest python_<name>
+  set(_ftnav_pytests module plot edits safety_filter examples)
+  foreach(t IN LISTS _ftnav_pytests)
+    add_test(NAME python_${t}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${t}.py)
+    set_tests_properties(python_${t} PROPERTIES ENVIRONMENT "${_ftnav_pyenv}" TIMEOUT 300)
+  endforeach()
   # `pip install` of the source tree into a fresh venv, then import ftnav, python -m ftnav and
   # examples/python/*.py from outside the tree (python/tests/pip_install_check.py). It builds
   # the library and _ftnav once more (Release, CMAKE_BUILD_PARALLEL_LEVEL=2): 3 minutes or so.
