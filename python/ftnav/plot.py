@@ -14,6 +14,10 @@ writes into RUN_DIR:
     barrier.*     B_i(t) (paper eq. 4) on a log scale (controllers with a barrier only)
     speeds.*      ||v_i(t)||; with more than 40 agents the median, 90 % and max over agents
 
+Runs whose events add or remove agents: each agent is drawn while it exists (its id beside it
+in the snapshots), each snapshot shows the goals in force at its time; d_ij of a pair is
+drawn while both exist.
+
 Exit codes as the ftnav tool: 2 for a directory that is not a run (missing files, bad
 values), 1 for a read or write that fails.
 """
@@ -36,6 +40,7 @@ MAX_FRAMES = 2000      # frames read for the time series
 MAX_TRAILS = 400       # agents drawn with a trail in a snapshot
 MANY_AGENTS = 40       # above this, speeds and B are shown as quantiles over agents
 MAX_LABELS = 200       # obstacles drawn with their labels at most
+MAX_ID_LABELS = 60     # runs whose agents change: agents labelled by id in snapshots at most
 OBSTACLE_FACE, OBSTACLE_EDGE = "0.72", "0.35"  # the greys of obstacles
 plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "svg.hashsalt": "ftnav",
                      "svg.fonttype": "none"})
@@ -97,6 +102,9 @@ def _min_kinetic_distance(x):
     if x.shape[1] < 2 or x.shape[1] > 2000:
         return out
     for k, p in enumerate(x):
+        p = p[np.all(np.isfinite(p), axis=1)]  # the agents there
+        if len(p) < 2:
+            continue
         d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=2)
         np.fill_diagonal(d, np.inf)
         out[k] = d.min()
@@ -161,7 +169,10 @@ def draw_routes(ax, run, plane, agents):
     colors = _colors(run.N)
     routed = [a for a in agents if len(run.routes[a])]
     if routed:
-        lines = [np.vstack([run.start[a], run.routes[a], run.goal[a]])[:, [i, j]] for a in routed]
+        # from where it begins (NaN: not known, from its first point) through it to the goal
+        lines = [np.vstack([run.route_origin[a], run.routes[a], run.goal[a]])[:, [i, j]]
+                 for a in routed]
+        lines = [q[np.all(np.isfinite(q), axis=1)] for q in lines]
         ax.add_collection(LineCollection(lines, colors=colors[routed], lw=0.7, linestyles="--",
                                          alpha=0.8, zorder=2, gid="routes"))
     marked = [a for a in agents if len(run.waypoints[a])]
@@ -191,30 +202,46 @@ def limits(run, plane):
 
 
 def _snapshot_axes(ax, run, k, plane, trails):
-    """One snapshot panel: state of frame k in the plane (i, j) of coordinates."""
+    """One snapshot panel: state of frame k in the plane (i, j) of coordinates: the agents
+    there at frame k, their goals then, the trails so far of those that existed by then."""
     i, j = plane
     names = "xyz"
+    here = run.present[k]
     if run.M:
         # a 3D fence projects onto the whole disk: faint, so that agents show through it
         _disks(ax, run.static_position[:, [i, j]], run.static_radius, facecolors="0.6",
                edgecolors="0.4", linewidths=0.3, alpha=1.0 if run.dim == 2 else 0.12)
-    draw_world(ax, run, plane, trails if trails is not None else range(run.N))
+    shown = trails if trails is not None else np.arange(run.N)
+    # routes and waypoints of the agents there whose last goal has been given by then
+    routed = shown[here[shown] & (_last_goal_time(run)[shown] <= run.t[k] + 1e-9)]
+    draw_world(ax, run, plane, routed)
     if trails is not None and k > 0:
+        trails = trails[run.present[:k + 1, trails].any(axis=0)]
         seg = run.x[:k + 1][:, trails][:, :, [i, j]].transpose(1, 0, 2)
         ax.add_collection(LineCollection(seg, colors=_colors(run.N)[trails], lw=0.6,
                                          alpha=0.6))
-    ax.scatter(run.goal[:, i], run.goal[:, j], marker="x", s=12 if run.N < 100 else 3,
-               c=_colors(run.N), lw=0.8, zorder=3)
-    _disks(ax, run.x[k][:, [i, j]], run.radius, facecolors=_colors(run.N), edgecolors="k",
-           linewidths=0.6, zorder=4)
+    goal = run.goal_at(run.t[k])[here]
+    ax.scatter(goal[:, i], goal[:, j], marker="x", s=12 if run.N < 100 else 3,
+               c=_colors(run.N)[here], lw=0.8, zorder=3)
+    _disks(ax, run.x[k][here][:, [i, j]], run.radius[here], facecolors=_colors(run.N)[here],
+           edgecolors="k", linewidths=0.6, zorder=4)
+    if run.agents_change and run.N <= MAX_ID_LABELS:  # which agent is which, as they come and go
+        for c in np.flatnonzero(here):
+            ax.annotate(str(run.ids[c]), run.x[k, c, [i, j]], xytext=(4, 4),
+                        textcoords="offset points", fontsize=6, zorder=5)
     xlim, ylim = limits(run, plane)
     ax.set_xlim(*xlim)
     ax.set_ylim(*ylim)
     ax.set_aspect("equal")
     ax.set_xlabel(names[i] + " [m]")
     ax.set_ylabel(names[j] + " [m]")
-    arrived = int(np.sum(run.arrival_times() <= run.t[k] + 1e-12))
-    ax.set_title("t = %.4g s, %d/%d arrived" % (run.t[k], arrived, run.N))
+    arrived = int(np.sum(here & (run.arrival_times() <= run.t[k] + 1e-12)))
+    ax.set_title("t = %.4g s, %d/%d arrived" % (run.t[k], arrived, np.sum(here)))
+
+
+def _last_goal_time(run):
+    """(N) when each agent was given its last goal [s]."""
+    return np.array([gt[-1] for gt in run.goal_times]).reshape(run.N)
 
 
 def _extent(run):
@@ -242,6 +269,8 @@ def _snapshot_title(run):
     sizes = ("radius r = %g m" % run.r if np.all(run.radius == run.r)
              else "their own radii, %g to %g m" % (run.radius.min(), run.radius.max()))
     shown = ["agents (disks of %s)" % sizes, "goals (x)", "trails"]
+    if run.agents_change:
+        shown[0] = "agents by id (disks of %s, while they exist)" % sizes
     if run.M:
         shown.append("fence")
     if run.obstacles:
@@ -325,8 +354,11 @@ def view3d_figure(run):
     trails = np.unique(np.linspace(0, run.N - 1, min(run.N, MAX_TRAILS)).astype(int))
     for i in trails:
         ax.plot(run.x[:, i, 0], run.x[:, i, 1], run.x[:, i, 2], lw=0.6, color=colors[i])
-    ax.scatter(run.x[k, :, 0], run.x[k, :, 1], run.x[k, :, 2], c=colors, s=8, depthshade=False)
-    ax.scatter(run.goal[:, 0], run.goal[:, 1], run.goal[:, 2], c=colors, marker="x", s=8)
+    here = run.present[k]  # the agents there at the end, with their last goals
+    ax.scatter(run.x[k, here, 0], run.x[k, here, 1], run.x[k, here, 2], c=colors[here], s=8,
+               depthshade=False)
+    ax.scatter(run.goal[here, 0], run.goal[here, 1], run.goal[here, 2], c=colors[here],
+               marker="x", s=8)
     if run.M:
         ax.scatter(*run.static_position.T, c="0.6", s=1, alpha=0.3)
     _world3d(ax, run)
@@ -367,7 +399,8 @@ def plot_barrier(run, formats):
     if run.B is None:
         return []
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    B = np.where(run.B > 0, run.B, np.nan)
+    with np.errstate(invalid="ignore"):
+        B = np.where(run.B > 0, run.B, np.nan)
     _per_agent_lines(ax, run.t, B, "B_i over agents")
     ax.set_yscale("log")
     ax.set_xlabel("t [s]")

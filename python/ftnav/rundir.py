@@ -4,6 +4,11 @@ A run directory holds scenario.json (the resolved scenario), trajectory.csv (one
 recorded time and agent: t, agent, x, y[, z], vx, vy[, vz], B) or trajectory.npy (frames x N x
 2 dim + 1: x, v, B) with trajectory_t.npy (frames: t), distances.csv (t,
 min_distance and, for N <= 20, d_i_j for every kinetic pair) and summary.json.
+
+A scenario's "events" may add and remove agents while the run goes on: trajectory.csv's
+`agent` column is then the agent's stable id, its rows grouped by frame (one t) in ascending
+id, an agent having rows only while it exists. Run reads such a run into arrays over every id
+(NaN where an agent does not exist at a frame, `present` saying where it does).
 """
 
 import collections
@@ -103,30 +108,168 @@ def pick_frames(count, max_frames):
     return np.unique(np.round(np.linspace(0, count - 1, max(2, max_frames))).astype(int))
 
 
+EVENT_KINDS = ("set_goal", "set_max_speed", "add", "remove")
+
+
+def _events(scenario, where):
+    """scenario.json's events as (t, form, body), in the order they apply: time, ties in the
+    order given (docs/scenario-format.md, "events")."""
+    out = []
+    for k, e in enumerate(scenario.get("events") or []):
+        forms = [f for f in EVENT_KINDS if isinstance(e, dict) and f in e]
+        try:
+            t = float(e["t"])
+        except (KeyError, TypeError, ValueError):
+            t = np.nan
+        if len(forms) != 1 or not np.isfinite(t):
+            raise RunError("%s: events[%d]: expected {\"t\": ..., one of %s}, got %s"
+                           % (where, k, ", ".join(EVENT_KINDS), json.dumps(e)))
+        out.append((t, k, forms[0], e[forms[0]]))
+    out.sort(key=lambda a: (a[0], a[1]))
+    return [(t, f, b) for t, _, f, b in out]
+
+
+def changes_agents(scenario):
+    """Whether the scenario's events add or remove agents (its runs then have a changing set of
+    agents; set_goal and set_max_speed keep the set)."""
+    return any(isinstance(e, dict) and ("add" in e or "remove" in e)
+               for e in scenario.get("events") or [])
+
+
+W_T, W_ID = 32, 18  # longest t and agent fields of trajectory.csv read (%.17g is <= 24)
+_POW10 = 10 ** np.arange(W_ID - 1, -1, -1, dtype=np.int64)
+
+
+def _row_text(buf, a, b):
+    text = bytes(buf[a:b]).decode("utf-8", "replace")
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def scan_frames(path):
+    """One pass over trajectory.csv's bytes (numpy, in blocks): (first row of each frame, the
+    frame's time, every row's agent id). A frame is a run of rows with the same t field. Raises
+    RunError naming the file and line for a row without t and agent, an agent that is not an
+    integer id, rows of a frame not in ascending id, or a frame whose t is not above the last
+    frame's (rows not grouped by frame)."""
+    starts, times, ids = [], [], []
+    row0, prev_key, prev_id, prev_t = 0, None, -1, -np.inf
+    ar_t, ar_id = np.arange(W_T), np.arange(W_ID)
+    with open(path, "rb") as f:
+        f.readline()
+        tail = b""
+        while True:
+            block = f.read(1 << 23)
+            data = tail + block
+            if block:
+                cut = data.rfind(b"\n") + 1
+                data, tail = data[:cut], data[cut:]
+                if not data:
+                    continue
+            elif not data:
+                break
+            elif not data.endswith(b"\n"):
+                data += b"\n"
+            buf = np.frombuffer(data, dtype=np.uint8)
+            end = np.flatnonzero(buf == 10)
+            beg = np.concatenate([[0], end[:-1] + 1])
+            stop = end - ((end > beg) & (buf[np.maximum(end - 1, 0)] == 13))
+            comma = np.append(np.flatnonzero(buf == 44), [len(buf), len(buf)])
+            k = np.searchsorted(comma, beg)
+            c1, c2 = comma[k], comma[k + 1]
+            lt, lid = c1 - beg, c2 - c1 - 1
+
+            def fail(bad, what):
+                r = int(np.flatnonzero(bad)[0])
+                raise RunError("%s: line %d: %s (%s)" % (path, row0 + r + 2, what,
+                                                         _row_text(buf, beg[r], stop[r])))
+            bad = (c2 >= stop) | (lt < 1) | (lt > W_T) | (lid < 1) | (lid > W_ID)
+            if bad.any():
+                fail(bad, "expected t, agent, then the state")
+            w = int(lid.max())  # the id's digits, right-aligned, as many columns as the longest
+            pos = c2[:, None] - w + ar_id[:w]
+            digit = buf[np.maximum(pos, 0)] - np.uint8(48)  # wraps round below '0'
+            inside = pos > c1[:, None]
+            bad = np.any(inside & (digit > 9), axis=1)
+            if bad.any():
+                fail(bad, "agent: expected an integer id")
+            digit[~inside] = 0
+            agent = digit @ _POW10[W_ID - w:] if w > 9 else \
+                (digit.astype(np.int32) @ _POW10[W_ID - w:].astype(np.int32)).astype(np.int64)
+            w = -(-int(lt.max()) // 8) * 8  # the t field, zero-padded to whole 8-byte words
+            key = buf[np.minimum(beg[:, None] + ar_t[:w], len(buf) - 1)]
+            key[ar_t[:w] >= lt[:, None]] = 0
+            key = np.pad(key, ((0, 0), (0, W_T - w))).view(np.uint64)
+            new = np.empty(len(beg), dtype=bool)
+            new[0] = prev_key is None or not np.array_equal(key[0], prev_key)
+            new[1:] = np.any(key[1:] != key[:-1], axis=1)
+            before = np.concatenate([[prev_id], agent[:-1]])
+            bad = ~new & (agent <= before)
+            if bad.any():
+                r = int(np.flatnonzero(bad)[0])
+                fail(bad, "agent %d after agent %d in the frame of t = %s: the rows of one frame "
+                     "must come in ascending id" % (agent[r], before[r],
+                                                    _row_text(buf, beg[r], c1[r])))
+            first = np.flatnonzero(new)
+            for r in first:
+                try:
+                    t = float(bytes(buf[beg[r]:c1[r]]))
+                except ValueError:
+                    t = np.nan
+                if not t > prev_t:
+                    fail(np.arange(len(beg)) == r,
+                         "t = %s after t = %s: the rows must be grouped by frame, in increasing t"
+                         % (_row_text(buf, beg[r], c1[r]), "%.17g" % prev_t))
+                prev_t = t
+                times.append(t)
+            starts.append(row0 + first)
+            ids.append(agent)
+            prev_key, prev_id = key[-1].copy(), int(agent[-1])
+            row0 += len(beg)
+            if not block:
+                break
+    cat = lambda a, dt: np.concatenate(a).astype(dt) if a else np.empty(0, dt)  # noqa: E731
+    return cat(starts, np.int64), np.array(times, dtype=float), cat(ids, np.int64)
+
+
 class Run:
     """A run directory, read into arrays.
 
     scenario    the scenario.json document (dict)
     summary     the summary.json document (dict), or None if missing
-    N, M, dim   kinetic agents, static agents, dimension
+    N, M, dim   kinetic agents (the columns of x: every id, below), static agents, dimension
+    ids         (N) the stable id of each column: 0 to N-1 for a fixed set of agents; where the
+                scenario's events add or remove agents, every id that ever existed (the
+                scenario's, summary.json's per_agent and trajectory.csv's), ascending
+    agents_change  whether the scenario's events add or remove agents
+    present     (F x N) whether agent ids[i] exists at frame k (all True for a fixed set)
     r, d_c, R   default agent radius, safety distance, workspace radius [m]
     radius      (N) each kinetic agent's radius [m] (r where it gives none)
-    goal        (N x dim) goals [m]
+    start       (N x dim) where each agent starts (an added agent: where it was added) [m]
+    goal        (N x dim) each agent's last goal [m] (events may change goals; goal_at())
+    goals, goal_times  (N) each agent's goals in order (k x dim) [m] and when each was given
+                (k) [s]: its first at 0 or when it was added, then one per set_goal event
+                applied (at or before the end of the run)
+    added_at, removed_at  (N) when each agent was added (0 for the scenario's) and removed
+                (inf if never) [s]
     static_position (M x dim) [m], static_radius (M) [m], static_label (M)
     workspace   "disk" (radius R at the origin), "box" or "none"; box: (2 x dim) its min and
                 max corners [m] (None unless a box)
     obstacles   [Obstacle] as scenario.json gives them
-    waypoints   (N) each agent's waypoints (k x dim) [m], k = 0 where it has none
+    waypoints   (N) each agent's waypoints before its last goal (k x dim) [m], k = 0 where none
     routes      (N) each agent's route from summary.json (k x dim) [m]: the points it steered
-                through before its goal (k = 0 without routing, waypoints or summary)
+                through before its (last) goal (k = 0 without routing, waypoints or summary)
+    route_origin  (N x dim) where each route begins [m]: the start, or where the agent was when
+                an event gave it its last goal (NaN if not among the frames read)
     frames      the recorded frames read (indices into the recorded frames): at most
                 max_frames evenly spread ones, plus the frame nearest each of `times` [s]
     frame_count the number of recorded frames in trajectory.csv
     t           (F) times [s]
-    x, v        (F x N x dim) positions [m] and the velocity applied from them [m/s]
+    x, v        (F x N x dim) positions [m] and the velocity applied from them [m/s]; NaN where
+                an agent does not exist
     B           (F x N) barrier B_i [m], or None when the controller has none
     dist_t      (D) times of distances.csv [s], min_distance (D) [m],
-    pair_names  ["d_0_1", ...] and pair_distance (D x P) [m] when N <= 20, else [] and None
+    pair_names  ["d_0_1", ...] and pair_distance (D x P) [m] when N <= 20, else [] and None;
+                the pairs of the first frame's agents, NaN where one of them does not exist
     """
 
     def __init__(self, path, max_frames=None, times=None):
@@ -155,11 +298,7 @@ class Run:
         self.r = float(s.get("r", 0.99))
         self.d_c = float(s.get("d_c", 2.0))
         self.dt = float(s.get("dt", 1e-3))
-        agents = s.get("agents", [])
-        self.N = len(agents)
-        self.start = np.array([a["start"] for a in agents], dtype=float).reshape(self.N, self.dim)
-        self.goal = np.array([a["goal"] for a in agents], dtype=float).reshape(self.N, self.dim)
-        self.radius = np.array([a.get("radius", self.r) for a in agents], dtype=float)
+        self._read_agents(sc)
         statics = s.get("static_agents", [])
         self.M = len(statics)
         self.static_position = np.array([a["position"] for a in statics],
@@ -167,9 +306,73 @@ class Run:
         self.static_radius = np.array([a.get("radius", self.r) for a in statics], dtype=float)
         self.static_label = [a.get("label", "static") for a in statics]
         self.controller = (self.summary or {}).get("controller", s.get("controller", "?"))
-        self._read_world(sc)
         self._read_distances()
         self._read_trajectory(max_frames, times)
+        self._resolve_agents(sc)
+        self._read_world(sc)
+
+    def _read_agents(self, path):
+        """The agents by id as they are created: the scenario's (ids 0..n-1), then those of the
+        add events in the order they apply (ids n, n+1, ...)."""
+        agents = self.scenario.get("agents", [])
+        self.N = len(agents)  # until the trajectory is read: the scenario's agents
+        self.events = _events(self.scenario, path)
+        self.agents_change = changes_agents(self.scenario)
+        self._created = {}  # id -> (time, agent document)
+        for i, a in enumerate(agents):
+            self._created[i] = (0.0, a)
+        for t, form, body in self.events:
+            if form == "add":
+                self._created[len(self._created)] = (t, body)
+        for i, (_, a) in self._created.items():
+            if not isinstance(a, dict) or "start" not in a or "goal" not in a:
+                raise RunError("%s: agent %d: expected an object with start and goal, got %s"
+                               % (path, i, json.dumps(a)))
+
+    def _resolve_agents(self, path):
+        """Each column's start, radius, goals, waypoints and times of life, from the scenario,
+        its events applied by the end of the run and summary.json."""
+        d, N = self.dim, self.N
+        where = lambda i, f: "%s: agent %d: %s" % (path, self.ids[i], f)  # noqa: E731
+        docs = [self._created[int(i)][1] for i in self.ids]
+        self.start = np.array([_points([a["start"]], d, where(i, "start"))[0]
+                               for i, a in enumerate(docs)]).reshape(N, d)
+        self.radius = np.array([a.get("radius", self.r) for a in docs], dtype=float)
+        self.goals = [_points([a["goal"]], d, where(i, "goal")) for i, a in enumerate(docs)]
+        self.goal_times = [np.array([self._created[int(i)][0]]) for i in self.ids]
+        self._waypoint_docs = [(a.get("waypoints", []), "agents[%d].waypoints" % i)
+                               for i, a in enumerate(docs)]
+        self.added_at = np.array([self._created[int(i)][0] for i in self.ids])
+        self.removed_at = np.full(N, np.inf)
+        end = (self.summary or {}).get("t_final")
+        end = float(end) if end is not None else (float(self.t[-1]) if len(self.t) else 0.0)
+        column = {int(i): c for c, i in enumerate(self.ids)}
+        for t, form, body in self.events:
+            if t > end + 1e-9:
+                break  # not applied
+            if form == "remove" and isinstance(body, (int, float)) and int(body) in column:
+                self.removed_at[column[int(body)]] = t
+            if form == "set_goal" and isinstance(body, dict) and body.get("agent") in column:
+                c = column[body["agent"]]
+                g = _points([body.get("goal")], d, where(c, "set_goal at t = %g" % t))
+                self.goals[c] = np.vstack([self.goals[c], g])
+                self.goal_times[c] = np.append(self.goal_times[c], t)
+                self._waypoint_docs[c] = (body.get("waypoints", []),
+                                          "set_goal of agent %d at t = %g" % (self.ids[c], t))
+        for a in (self.summary or {}).get("per_agent", []):
+            c = column.get(int(a.get("agent", -1)))
+            if c is not None and a.get("added_at") is not None:
+                self.added_at[c] = float(a["added_at"])
+            if c is not None and a.get("removed_at") is not None:
+                self.removed_at[c] = float(a["removed_at"])
+        self.goal = np.array([g[-1] for g in self.goals]).reshape(N, d)
+
+    def goal_at(self, time):
+        """(N x dim) the goal each agent has at `time` [s] (its first before it exists) [m]."""
+        out = np.empty((self.N, self.dim))
+        for i, (g, gt) in enumerate(zip(self.goals, self.goal_times)):
+            out[i] = g[max(int(np.searchsorted(gt, time + 1e-9, side="right")) - 1, 0)]
+        return out
 
     def _read_world(self, path):
         s, d = self.scenario, self.dim
@@ -184,15 +387,22 @@ class Run:
             self.box = _points([b.get("min"), b.get("max")], d, "%s: workspace.box" % path)
         self.obstacles = [read_obstacle(o, d, "%s: obstacles[%d]" % (path, k))
                           for k, o in enumerate(s.get("obstacles", []))]
-        self.waypoints = [_points(a.get("waypoints", []), d,
-                                  "%s: agents[%d].waypoints" % (path, i))
-                          for i, a in enumerate(s.get("agents", []))]
+        self.waypoints = [_points(w, d, "%s: %s" % (path, what)) for w, what in self._waypoint_docs]
         self._bounds = None  # bounds(), found once
         self.routes = [np.empty((0, d)) for _ in range(self.N)]
+        column = {int(i): c for c, i in enumerate(self.ids)}
         for a in (self.summary or {}).get("per_agent", []):
-            if a.get("route") and 0 <= int(a["agent"]) < self.N:
-                self.routes[int(a["agent"])] = _points(
+            c = column.get(int(a["agent"]))
+            if a.get("route") and c is not None:
+                self.routes[c] = _points(
                     a["route"], d, "summary.json: per_agent[%d].route" % int(a["agent"]))
+        # a route begins at the start, or for a goal given by set_goal where the agent was then
+        self.route_origin = self.start.copy()
+        for c, (gt, t0) in enumerate(zip(self.goal_times, self.added_at)):
+            if len(gt) > 1:
+                k = int(np.searchsorted(self.t, gt[-1] - 1e-9))
+                at = k < len(self.t) and self.present[k, c]
+                self.route_origin[c] = self.x[k, c] if at else np.nan
 
     def bounds(self):
         """(2 x dim) lowest and highest corner of what there is to see [m]: the disk's square
@@ -209,7 +419,7 @@ class Run:
         if self.workspace == "disk":
             return disk
         pad = float(np.max(self.radius, initial=self.r))
-        agents = [self.start, self.goal, self.x.reshape(-1, d)] + self.waypoints + self.routes
+        agents = [self.start, self.x.reshape(-1, d)] + self.goals + self.waypoints + self.routes
         # (points, how far each reaches round them): a circle's or sphere's radius, else 0
         parts = [(q, pad) for q in agents] + [(o.points, o.radius) for o in self.obstacles]
         parts.append((self.static_position, self.static_radius[:, None]))
@@ -227,8 +437,10 @@ class Run:
         """The frames to read: evenly spread ones plus the ones nearest the requested times."""
         frames = pick_frames(self.frame_count, max_frames)
         if times:
-            # distances.csv has one row per recorded frame, so its t column times the frames
-            ft = self.dist_t if len(self.dist_t) == self.frame_count else None
+            # the frames' times where the file was scanned, else distances.csv's t column (one
+            # row per recorded frame)
+            ft = self._frame_t if self._frame_t is not None else \
+                self.dist_t if len(self.dist_t) == self.frame_count else None
             for tq in times:
                 if ft is not None:
                     k = int(np.argmin(np.abs(ft - tq)))
@@ -242,12 +454,13 @@ class Run:
         d = self.dim
         npy = os.path.join(self.dir, "trajectory.npy")
         path = os.path.join(self.dir, "trajectory.csv")
+        self._frame_t = None
         # both may be there, one left by an earlier run: the newer one
         use_npy = os.path.exists(npy) and (
             not os.path.exists(path) or os.path.getmtime(npy) >= os.path.getmtime(path))
         if use_npy:
             # `ftnav run --format npy`: (frames x N x 2 dim + 1) float64 of x, v, B per agent,
-            # and the times in trajectory_t.npy (frames)
+            # and the times in trajectory_t.npy (frames); a fixed set of agents
             try:
                 a = np.load(npy, mmap_mode="r")
                 tfile = os.path.join(self.dir, "trajectory_t.npy")
@@ -268,6 +481,12 @@ class Run:
         else:
             if not os.path.exists(path):
                 raise RunError("%s: missing (the run was made with --record-every 0?)" % path)
+            with open(path) as f:
+                header = f.readline().strip().split(",")
+            if len(header) != ncols or header[:2] != ["t", "agent"]:
+                raise RunError("%s: unexpected header %s" % (path, ",".join(header)))
+            if self.agents_change:
+                return self._read_changing(path, ncols, max_frames, times)
             rows = _count_lines(path) - 1
             if rows < self.N or self.N == 0 or rows % self.N:
                 raise RunError("%s: %d rows is not a whole number of frames of %d agents"
@@ -276,43 +495,109 @@ class Run:
             self.frames = self._select(max_frames, times)
             keep = np.zeros(self.frame_count, dtype=bool)
             keep[self.frames] = True
-            with open(path) as f:
-                header = f.readline().strip().split(",")
-            if len(header) != ncols or header[:2] != ["t", "agent"]:
-                raise RunError("%s: unexpected header %s" % (path, ",".join(header)))
             if _core is not None:
                 data = _core._read_csv(path, self.N, keep.astype(np.uint8).tolist())
             else:
-                data = self._read_rows(path, keep, ncols)
+                data = self._read_rows(path, np.repeat(keep, self.N), ncols)
             F, N = len(self.frames), self.N
             if data.shape != (F * N, ncols):
                 raise RunError("%s: read %s values, expected %s"
                                % (path, data.shape, (F * N, ncols)))
             data = data.reshape(F, N, ncols)
+            self._check_fixed(path, data)
+        self.ids = np.arange(self.N)
+        self.present = np.ones(data.shape[:2], dtype=bool)
         self.t = data[:, 0, 0].copy()
         self.x = data[:, :, 2:2 + d].copy()
         self.v = data[:, :, 2 + d:2 + 2 * d].copy()
         B = data[:, :, 2 + 2 * d]
         self.B = None if np.all(np.isnan(B)) else B.copy()
 
-    def _read_rows(self, path, keep, ncols):
-        data = np.empty((int(keep.sum()) * self.N, ncols))
+    def _check_fixed(self, path, data):
+        """The frames read of a fixed set of agents: each holds the N agents in ascending id at
+        one t, later than the frame before."""
+        F, N = data.shape[:2]
+        line = lambda f, i: int(self.frames[f]) * N + i + 2  # noqa: E731
+        bad = np.argwhere(data[:, :, 1] != np.arange(N))
+        if len(bad):
+            f, i = bad[0]
+            raise RunError("%s: line %d: agent %.17g where agent %d was expected: each frame holds "
+                           "the %d agents of scenario.json in ascending id (its events add or "
+                           "remove none)" % (path, line(f, i), data[f, i, 1], i, N))
+        bad = np.argwhere(data[:, :, 0] != data[:, :1, 0])
+        if len(bad):
+            f, i = bad[0]
+            raise RunError("%s: line %d: t = %.17g in the frame of t = %.17g: each frame is %d "
+                           "rows of one t" % (path, line(f, i), data[f, i, 0], data[f, 0, 0], N))
+        bad = np.flatnonzero(~(np.diff(data[:, 0, 0]) > 0))
+        if len(bad):
+            f = bad[0] + 1
+            raise RunError("%s: line %d: t = %.17g after t = %.17g: the rows must be grouped by "
+                           "frame, in increasing t" % (path, line(f, 0), data[f, 0, 0],
+                                                       data[f - 1, 0, 0]))
+
+    def _read_changing(self, path, ncols, max_frames, times):
+        """trajectory.csv of a run whose agents change: frames split where t changes, each
+        agent's rows placed in its id's column, NaN where it does not exist."""
+        d = self.dim
+        starts, self._frame_t, row_id = scan_frames(path)
+        if len(row_id) == 0:
+            raise RunError("%s: no rows" % path)
+        unknown = row_id[~np.isin(row_id, list(self._created))]
+        if len(unknown):
+            r = int(np.flatnonzero(row_id == unknown[0])[0])
+            raise RunError("%s: line %d: agent %d is neither an agent of scenario.json nor one "
+                           "added by its events" % (path, r + 2, unknown[0]))
+        known = [int(a.get("agent", -1)) for a in (self.summary or {}).get("per_agent", [])]
+        ids = np.union1d(np.union1d(np.arange(len(self.scenario.get("agents", []))),
+                                    [i for i in known if i in self._created]), row_id)
+        self.ids = ids.astype(np.int64)
+        self.N = N = len(ids)
+        self.frame_count = len(starts)
+        self.frames = self._select(max_frames, times)
+        sizes = np.diff(np.append(starts, len(row_id)))
+        keep = np.zeros(self.frame_count, dtype=bool)
+        keep[self.frames] = True
+        keep_row = np.repeat(keep, sizes)
+        if _core is not None:
+            data = _core._read_csv(path, 1, keep_row.astype(np.uint8).tolist())
+        else:
+            data = self._read_rows(path, keep_row, ncols)
+        F = len(self.frames)
+        frame = np.repeat(np.arange(F), sizes[self.frames])
+        if data.shape != (len(frame), ncols) or np.any(data[:, 1] != row_id[keep_row]) or \
+                np.any(data[:, 0] != self._frame_t[self.frames][frame]):
+            raise RunError("%s: read %s values, expected %s (did the file change while read?)"
+                           % (path, data.shape, (len(frame), ncols)))
+        col = np.searchsorted(ids, row_id[keep_row])
+        self.present = np.zeros((F, N), dtype=bool)
+        self.present[frame, col] = True
+        self.t = self._frame_t[self.frames].copy()
+        out = []
+        for a, b in ((2, 2 + d), (2 + d, 2 + 2 * d), (2 + 2 * d, 3 + 2 * d)):
+            q = np.full((F, N, b - a), np.nan)
+            q[frame, col] = data[:, a:b]
+            out.append(q)
+        self.x, self.v = out[0], out[1]
+        B = out[2][:, :, 0]
+        self.B = None if np.all(np.isnan(B)) else B
+
+    def _read_rows(self, path, keep_row, ncols):
+        """The rows with keep_row[k] (k counted from the first row after the header)."""
+        data = np.empty((int(keep_row.sum()), ncols))
         filled = 0
         with open(path) as f:
             f.readline()
             chunk = []
-            for k in range(self.frame_count):
-                if keep[k]:
-                    for _ in range(self.N):
-                        chunk.append(f.readline())
+            for keep in keep_row:
+                line = f.readline()
+                if keep:
+                    chunk.append(line)
                     if len(chunk) >= 200000:
                         part = _parse(chunk, path, ncols)
                         data[filled:filled + len(part)] = part
                         filled += len(part)
                         chunk = []
-                else:
-                    for _ in range(self.N):
-                        f.readline()
             part = _parse(chunk, path, ncols)
             data[filled:filled + len(part)] = part
         return data
@@ -337,15 +622,16 @@ class Run:
 
     @property
     def speed(self):
-        """(F x N) ||v_i|| [m/s]."""
+        """(F x N) ||v_i|| [m/s] (NaN where an agent does not exist)."""
         return np.linalg.norm(self.v, axis=2)
 
     def arrival_times(self):
         """(N) arrival time of each agent [s], NaN if it did not arrive (from summary.json)."""
         out = np.full(self.N, np.nan)
+        column = {int(i): c for c, i in enumerate(self.ids)}
         for a in (self.summary or {}).get("per_agent", []):
-            if a.get("arrival_time") is not None:
-                out[int(a["agent"])] = float(a["arrival_time"])
+            if a.get("arrival_time") is not None and int(a["agent"]) in column:
+                out[column[int(a["agent"])]] = float(a["arrival_time"])
         return out
 
     def frame_at(self, time):

@@ -1,6 +1,8 @@
 // The ftnav run viewer: canvas 2D, no libraries. The data (view.py build_data) is JSON with
 // base64 little-endian arrays: x (F x N x dim) Float32 [m], t (F) Float64 [s], and so on;
 // the world (view.py world_data): the workspace, obstacles, waypoints and routes.
+// Runs whose events add or remove agents: column i of x is agent IDS[i], NaN at the frames
+// where it does not exist (not drawn); agents are named by id; goals may change over time.
 // window.ftnav exposes the state for tests: setFrame(f), frame(), toScreen(p), pixel(p).
 "use strict";
 (function () {
@@ -27,7 +29,14 @@
   const START = f32("start"), ROUTE = f32("route"), ROUTE_START = i32("route_start");
   const WAYPOINT = f32("waypoint"), WAYPOINT_START = i32("waypoint_start");
   const LO = D.bounds.slice(0, DIM), HI = D.bounds.slice(DIM);  // the corners to show [m]
-  const P = new Float32Array(2 * N);  // current projected positions (N x 2) [m]
+  const P = new Float32Array(2 * N);  // current projected positions (N x 2) [m], NaN: not there
+  // the id of each column; the agents there at each frame; each agent's goals and their times
+  const IDS = D.ids ? i32("ids") : Int32Array.from({ length: N }, (_, i) => i);
+  const PRESENT = D.present ? i32("present") : new Int32Array(F).fill(N);
+  const GOALS = D.goals ? f32("goals") : GOAL, GOAL_T = D.goal_times ? new Float64Array(bytes(D.goal_times)) : new Float64Array(N);
+  const GOAL_START = D.goal_start ? i32("goal_start") : Int32Array.from({ length: N + 1 }, (_, i) => i);
+  // goals drawn with each frame (those of the agents there, as at that time) rather than once
+  const CHANGING = !!D.agents_change || GOAL_START[N] > N;
 
   // --- elements --------------------------------------------------------------------------
   const $ = (id) => document.getElementById(id);
@@ -36,6 +45,7 @@
   const planeSel = $("plane"), status = $("status");
   slider.max = String(Math.max(F - 1, 0));
   if (DIM === 3) $("plane-label").hidden = false;
+  if (CHANGING) $("ids-label").hidden = false;
 
   // speed: simulated seconds per wall second; default plays the whole run in about 10 s
   const duration = F > 1 ? T[F - 1] - T[0] : 1;
@@ -74,7 +84,16 @@
       const b0 = o0 + i * DIM, b1 = o1 + i * DIM;
       P[2 * i] = X[b0 + u] + a * (X[b1 + u] - X[b0 + u]);
       P[2 * i + 1] = X[b0 + v] + a * (X[b1 + v] - X[b0 + v]);
+      if (Number.isNaN(P[2 * i])) {  // there at one of the two frames only: as at the nearer
+        const b = a < 0.5 ? b0 : b1;
+        P[2 * i] = X[b + u]; P[2 * i + 1] = X[b + v];
+      }
     }
+  }
+  function goalOf(i, t) {  // the offset in GOALS of agent i's goal at time t
+    let q = GOAL_START[i];
+    while (q + 1 < GOAL_START[i + 1] && GOAL_T[q + 1] <= t + 1e-9) ++q;
+    return q * DIM;
   }
   const timeAt = (f) => {
     const k = Math.min(Math.floor(f), F - 1), k1 = Math.min(k + 1, F - 1);
@@ -174,15 +193,30 @@
       g.moveTo(x + rr, y); g.arc(x, y, rr, 0, 2 * Math.PI);
     }
     g.fill();
+    if (!CHANGING) drawGoals(g, -1, 0);
+    return c;
+  }
+  function drawGoals(g, k, t) {  // k < 0: every agent's goal; else those there at frame k, at t
+    const [u, v] = plane;
     g.strokeStyle = "#888"; g.lineWidth = 1;
     const q = Math.max(2, Math.min(5, D.r * scale));
     g.beginPath();
     for (let i = 0; i < N; ++i) {
-      const x = sx(GOAL[i * DIM + u]), y = sy(GOAL[i * DIM + v]);
+      if (k >= 0 && Number.isNaN(P[2 * i])) continue;
+      const o = k < 0 ? i * DIM : goalOf(i, t), G = k < 0 ? GOAL : GOALS;
+      const x = sx(G[o + u]), y = sy(G[o + v]);
       g.moveTo(x - q, y - q); g.lineTo(x + q, y + q); g.moveTo(x - q, y + q); g.lineTo(x + q, y - q);
     }
     g.stroke();
-    return c;
+  }
+  function drawIds() {  // each agent there labelled by its id
+    if (!CHANGING || !$("ids").checked || N > 500) return;
+    ctx.fillStyle = "#123"; ctx.font = "11px sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "bottom";
+    for (let i = 0; i < N; ++i) {
+      if (Number.isNaN(P[2 * i])) continue;
+      const rr = Math.max(AGENT_R[i] * scale, 3);
+      ctx.fillText(String(IDS[i]), sx(P[2 * i]) + 0.7 * rr + 2, sy(P[2 * i + 1]) - 0.7 * rr - 1);
+    }
   }
   function drawTrails(f) {
     const len = Number(trailSel.value);
@@ -193,9 +227,14 @@
     ctx.beginPath();
     for (let n = 0; n < TRAIL.length; ++n) {
       const i = TRAIL[n];
-      ctx.moveTo(sx(X[(k0 * N + i) * DIM + u]), sy(X[(k0 * N + i) * DIM + v]));
-      for (let j = k0 + 1; j <= k; ++j) ctx.lineTo(sx(X[(j * N + i) * DIM + u]), sy(X[(j * N + i) * DIM + v]));
-      ctx.lineTo(sx(P[2 * i]), sy(P[2 * i + 1]));
+      let gap = true;  // a new line where the agent (re)appears: nothing drawn where it is not
+      for (let j = k0; j <= k; ++j) {
+        const x = X[(j * N + i) * DIM + u], y = X[(j * N + i) * DIM + v];
+        if (Number.isNaN(x)) { gap = true; continue; }
+        if (gap) ctx.moveTo(sx(x), sy(y)); else ctx.lineTo(sx(x), sy(y));
+        gap = false;
+      }
+      if (!gap && !Number.isNaN(P[2 * i])) ctx.lineTo(sx(P[2 * i]), sy(P[2 * i + 1]));
     }
     ctx.stroke();
   }
@@ -204,7 +243,7 @@
     ctx.beginPath();
     let small = true;
     for (let i = 0; i < N; ++i) {
-      if ((ARRIVAL[i] <= t) === moving) continue;
+      if ((ARRIVAL[i] <= t) === moving || Number.isNaN(P[2 * i])) continue;
       const x = sx(P[2 * i]), y = sy(P[2 * i + 1]), rr = AGENT_R[i] * scale;
       small = rr < 1.5;
       if (small) ctx.rect(x - 1.5, y - 1.5, 3, 3);
@@ -240,14 +279,16 @@
     if (!staticCache) staticCache = drawStatic();
     ctx.drawImage(staticCache, 0, 0);
     drawTrails(f);
+    if (CHANGING) drawGoals(ctx, k, t);
     drawAgents(t, true);
     drawAgents(t, false);
+    drawIds();
     drawPair(k);
     const d = PAIR_D[k], bad = d < D.d_c;
-    const pair = PAIR_I[k] < 0 ? "" : " (agents " + PAIR_I[k] + ", " +
-        (PAIR_J[k] < N ? PAIR_J[k] : "static " + (PAIR_J[k] - N)) + ")";
+    const pair = PAIR_I[k] < 0 ? "" : " (agents " + IDS[PAIR_I[k]] + ", " +
+        (PAIR_J[k] < N ? IDS[PAIR_J[k]] : "static " + (PAIR_J[k] - N)) + ")";
     status.innerHTML = "t = " + t.toFixed(4) + " s   frame " + k + "/" + (F - 1) +
-        "   arrived " + ARRIVED[k] + "/" + N + "   min distance " +
+        "   arrived " + ARRIVED[k] + "/" + PRESENT[k] + "   min distance " +
         "<span class='" + (bad ? "bad" : "") + "'>" + (isFinite(d) ? d.toPrecision(4) : "-") + " m</span>" +
         pair + "   d_c " + D.d_c + " m   " + D.name + " / " + D.controller +
         (D.stop_reason ? "   (" + D.stop_reason + ")" : "");
@@ -259,6 +300,7 @@
   function setFrame(f) { frame = Math.max(0, Math.min(F - 1, Number(f) || 0)); draw(); }
   slider.addEventListener("input", () => setFrame(Number(slider.value)));
   trailSel.addEventListener("change", draw);
+  $("ids").addEventListener("change", draw);
   planeSel.addEventListener("change", () => {
     plane = planeSel.value.split(",").map(Number); transform(); staticCache = null; draw();
   });

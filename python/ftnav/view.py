@@ -37,9 +37,23 @@ def frame_budget(n_agents, dim, max_frames=MAX_FRAMES):
     return int(max(2, min(max_frames, VALUE_BUDGET // max(1, n_agents * dim))))
 
 
-def closest_pairs(x, static_position):
+def closest_pairs(x, static_position, present=None):
     """For each frame of x (F x N x dim): (i, j, d) of the closest pair, kinetic-kinetic or
-    kinetic-static (j >= N is static agent j - N), as in distances.csv's min_distance."""
+    kinetic-static (j >= N is static agent j - N), as in distances.csv's min_distance; with
+    present (F x N), among the agents there at each frame (i, j columns of x)."""
+    if present is not None and not present.all():
+        F, N, _ = x.shape
+        pi = np.full(F, -1, dtype=np.int32)
+        pj = np.full(F, -1, dtype=np.int32)
+        pd = np.full(F, np.nan)
+        for k in range(F):
+            cols = np.flatnonzero(present[k])
+            i, j, dk = closest_pairs(x[k:k + 1, cols], static_position)
+            if i[0] >= 0:
+                pi[k] = cols[i[0]]
+                pj[k] = cols[j[0]] if j[0] < len(cols) else N + j[0] - len(cols)
+                pd[k] = dk[0]
+        return pi, pj, pd
     F, N, _ = x.shape
     pi = np.full(F, -1, dtype=np.int32)
     pj = np.full(F, -1, dtype=np.int32)
@@ -89,7 +103,7 @@ def world_data(run):
         "obstacle_start": _b64(ostart, "i4"),         # (K + 1) offsets into obstacle_values
         "obstacle_values": _b64(values, "f4"),        # _obstacle_values of each [m]
         "obstacle_labels": {str(k): o.label for k, o in enumerate(run.obstacles) if o.label},
-        "start": _b64(run.start, "f4"),               # (N x dim) [m]
+        "start": _b64(run.route_origin, "f4"),        # (N x dim) where routes begin [m]
         "route_start": _b64(rstart, "i4"),            # (N + 1) offsets into route (points)
         "route": _b64(route, "f4"),                   # (P x dim) route points [m]
         "waypoint_start": _b64(wstart, "i4"),         # (N + 1) offsets into waypoint (points)
@@ -100,8 +114,10 @@ def world_data(run):
 def build_data(run):
     """The document the page reads: metadata plus base64 arrays."""
     arrival = run.arrival_times()
-    pi, pj, pd = closest_pairs(run.x, run.static_position)
-    arrived = np.array([int(np.sum(arrival <= t + 1e-12)) for t in run.t], dtype=np.int32)
+    pi, pj, pd = closest_pairs(run.x, run.static_position, run.present)
+    arrived = np.array([int(np.sum(here & (arrival <= t + 1e-12)))
+                        for t, here in zip(run.t, run.present)], dtype=np.int32)
+    goals, goal_start = _ragged(run.goals, run.dim)
     trail_agents = np.unique(np.linspace(0, run.N - 1, min(run.N, MAX_TRAIL_AGENTS))
                              .astype(np.int32))
     sm = run.summary or {}
@@ -122,6 +138,14 @@ def build_data(run):
         "pair_d": _b64(pd, "f4"),                     # (F) its distance [m]
         "arrived": _b64(arrived, "i4"),               # (F) agents arrived by t
         "trail_agents": _b64(trail_agents, "i4"),
+        # agents that come and go: the id of each column, the agents there at each frame,
+        # each agent's goals in order and when each was given (one each for a fixed set)
+        "agents_change": bool(run.agents_change),
+        "ids": _b64(run.ids, "i4"),                   # (N)
+        "present": _b64(run.present.sum(axis=1), "i4"),  # (F) agents there
+        "goal_start": _b64(goal_start, "i4"),         # (N + 1) offsets into goals (points)
+        "goals": _b64(goals, "f4"),                   # (G x dim) [m]
+        "goal_times": _b64(np.concatenate(run.goal_times), "f8"),  # (G) [s]
         **world_data(run),
     }
 
@@ -147,6 +171,7 @@ def load(run_dir, max_frames=None):
         with open(os.path.join(os.path.abspath(run_dir), "scenario.json")) as f:
             s = json.load(f)
         n, dim = len(s.get("agents", [])), int(s.get("dimension", 2))
+        n += sum(isinstance(e, dict) and "add" in e for e in s.get("events") or [])
     except (OSError, ValueError, AttributeError, TypeError):
         n, dim = 1, 2  # Run() below reports the problem
     return Run(run_dir, max_frames=frame_budget(n, dim, max_frames or MAX_FRAMES))
@@ -204,7 +229,8 @@ def write_movie(run_dir, out, kind, max_frames=300, fps=25):
                                             offset_transform=ax.transData, facecolors="0.6"))
     ax.scatter(run.goal[:, 0], run.goal[:, 1], marker="x", s=6, c="0.5", lw=0.6)
     d = 2 * run.radius
-    agents = EllipseCollection(d, d, np.zeros(run.N), units="xy", offsets=run.x[0][:, :2],
+    where = lambda k: np.nan_to_num(run.x[k][:, :2], nan=1e6 * run.R)  # noqa: E731 (away)
+    agents = EllipseCollection(d, d, np.zeros(run.N), units="xy", offsets=where(0),
                                offset_transform=ax.transData, facecolors="C0",
                                edgecolors="k", linewidths=0.4)
     ax.add_collection(agents)
@@ -212,7 +238,7 @@ def write_movie(run_dir, out, kind, max_frames=300, fps=25):
     arrival = run.arrival_times()
 
     def draw(k):
-        agents.set_offsets(run.x[k][:, :2])
+        agents.set_offsets(where(k))
         agents.set_facecolors(np.where((arrival <= run.t[k] + 1e-12)[:, None],
                                        [[0.16, 0.63, 0.24, 1]], [[0.12, 0.47, 0.71, 1]]))
         title.set_text("%s / %s   t = %.3f s" % (run.name, run.controller, run.t[k]))
