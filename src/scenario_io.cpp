@@ -129,7 +129,9 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
   p.d_c = top.number("d_c", p.d_c);
   require(p.d_c > 2.0 * p.r, top, "d_c", "must be > 2 r = " + fmt(2.0 * p.r) + ", got " + fmt(p.d_c));
   p.eps = top.number("eps", p.eps);
-  require(p.eps > 0.0, top, "eps", "must be > 0, got " + fmt(p.eps));
+  // x0 = d - d_c + 1/eps: below 1e-300, 1/eps overflows (or all but: B = ||e||^2 / x0 is 0 and
+  // no agent moves)
+  require(p.eps >= 1e-300, top, "eps", "must be >= 1e-300 (1/eps must be finite), got " + fmt(p.eps));
   p.alpha = top.number("alpha", p.alpha);
   require(p.alpha > 0.0 && p.alpha < 1.0, top, "alpha", "must be in (0, 1), got " + fmt(p.alpha));
   p.k1 = top.number("k1", p.k1);

@@ -166,14 +166,23 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   const FirstTally bad = reduce_blocks(
       n, FirstTally{},
       [&](std::size_t begin, std::size_t end, FirstTally& part) {
-        for (std::size_t i = begin; i < end && part.first > i; ++i)
-          for (std::size_t k = 0; k < dim; ++k)
-            if (!std::isfinite(st.velocity[i * dim + k])) part.first = i;
+        // ||v_i||^2 finite: no component is NaN or infinite, and the norm does not overflow
+        // (finite components of 1e200 m/s would give an infinite step length, which the goal
+        // cap turns into no step at all: a run frozen without a word)
+        for (std::size_t i = begin; i < end && part.first > i; ++i) {
+          double v2 = 0.0;
+          for (std::size_t k = 0; k < dim; ++k) v2 += st.velocity[i * dim + k] * st.velocity[i * dim + k];
+          if (!std::isfinite(v2)) part.first = i;
+        }
       },
       [](FirstTally& acc, const FirstTally& part) { acc.first = std::min(acc.first, part.first); },
       ws.first_partials);
   if (bad.first < n) {
-    st.stop_detail = "non-finite velocity of " + at_time(bad.first, st.t);
+    bool components_finite = true;
+    for (std::size_t k = 0; k < dim; ++k) components_finite &= std::isfinite(st.velocity[bad.first * dim + k]);
+    st.stop_detail = (components_finite ? "velocity too large to compute (its norm overflows) of "
+                                        : "non-finite velocity of ") +
+                     at_time(bad.first, st.t);
     return stop(st, "diverged");
   }
   if (st.steps >= model.max_steps() || st.t >= s.params.t_end - 1e-9 * s.params.dt) return stop(st, "t_end");

@@ -220,13 +220,13 @@ TEST(CliBadInput, AlphaAboveOne) {
 TEST(CliBadInput, EpsZero) {
   json doc = valid_doc();
   doc["eps"] = 0;
-  expect_rejected(doc, "bad.json: eps: must be > 0, got 0");
+  expect_rejected(doc, "bad.json: eps: must be >= 1e-300 (1/eps must be finite), got 0");
 }
 
 TEST(CliBadInput, EpsNegative) {
   json doc = valid_doc();
   doc["eps"] = -1e4;
-  expect_rejected(doc, "bad.json: eps: must be > 0, got -10000");
+  expect_rejected(doc, "bad.json: eps: must be >= 1e-300 (1/eps must be finite), got -10000");
 }
 
 TEST(CliBadInput, K1Zero) {
