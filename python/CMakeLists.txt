@@ -59,7 +59,7 @@ if(FTNAV_BUILD_TESTS)
       "PYTHONDONTWRITEBYTECODE=1"
       "MPLBACKEND=Agg")
   # python/tests/test_<name>.py as ctest python_<name>
-  set(_ftnav_pytests module plot edits safety_filter examples)
+  set(_ftnav_pytests module plot edits safety_filter examples rundir_events)
   foreach(t IN LISTS _ftnav_pytests)
     add_test(NAME python_${t}
              COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_${t}.py)

@@ -4,6 +4,7 @@
 #include "embedded.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <regex>
@@ -104,14 +105,39 @@ std::optional<json> builtin_document(const std::string& name) {
   return std::nullopt;
 }
 
+namespace {
+
+// The text of a scenario file, read in blocks: a NUL byte (never in JSON text: /dev/zero, a
+// binary file) or more than kMaxScenarioBytes is refused at once, before the rest is read;
+// a failed read is an IoError (exit 1), not malformed JSON.
+std::string read_text(std::ifstream& in, const std::string& path) {
+  constexpr std::size_t kBlock = 1 << 20;
+  std::string text, block(kBlock, '\0');
+  for (;;) {
+    in.read(block.data(), static_cast<std::streamsize>(kBlock));
+    const auto got = static_cast<std::size_t>(in.gcount());
+    if (in.bad()) throw IoError(path + ": cannot read");
+    const std::size_t nul = block.find('\0');
+    if (nul < got)
+      throw InputError(path, "", "not a JSON text: a NUL byte at offset " + std::to_string(text.size() + nul));
+    text.append(block, 0, got);
+    if (text.size() > kMaxScenarioBytes)
+      throw InputError(path, "", "larger than " + std::to_string(kMaxScenarioBytes >> 20) + " MiB: not read");
+    if (got < kBlock) break;
+  }
+  return text;
+}
+
+}  // namespace
+
 json load_document(const std::string& name_or_path, std::string& source) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(name_or_path, ec))
+    throw IoError(name_or_path + ": is a directory, not a scenario file");
   std::ifstream in(name_or_path, std::ios::binary);
   if (in) {
     source = name_or_path;
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw IoError(name_or_path + ": cannot read");
-    return parse_json(text.str(), source);
+    return parse_json(read_text(in, name_or_path), source);
   }
   if (auto doc = builtin_document(name_or_path)) {
     source = "built-in " + name_or_path;

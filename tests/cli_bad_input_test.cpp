@@ -76,6 +76,27 @@ TEST(CliBadInput, MalformedJsonNamesFileLineAndColumn) {
   EXPECT_FALSE(fs::exists(dir.work() / "out"));
 }
 
+TEST(CliBadInput, ADocumentFollowedByANulAndGarbageIsRefused) {
+  // bytes after a NUL used to be ignored: the document before it ran (issue 16, item 7)
+  const std::string text = valid_doc().dump();
+  expect_rejected(text + std::string(1, '\0') + "garbage",
+                  "bad.json: not a JSON text: a NUL byte at offset " + std::to_string(text.size()));
+}
+
+TEST(CliBadInput, ADirectoryOrASpecialFileIsAFailedReadOrRefusedAtOnce) {
+  TempDir dir("bad-input");
+  fs::create_directory(dir.work() / "d.json");
+  // a directory cannot be read: exit 1 (a failed read), not "malformed JSON" (exit 2)
+  const CliResult r = dir.ftnav("run d.json --out out/run --quiet");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err, "error: d.json: is a directory, not a scenario file\n");
+  EXPECT_FALSE(fs::exists(dir.work() / "out"));
+  // /dev/zero: refused at its first byte instead of read until memory runs out
+  const CliResult z = dir.ftnav("run /dev/zero --out out/run --quiet");
+  EXPECT_EQ(z.exit_code, 2) << z.err;
+  EXPECT_EQ(z.err, "error: /dev/zero: not a JSON text: a NUL byte at offset 0\n");
+}
+
 TEST(CliBadInput, TruncatedJson) {
   const std::string text = valid_doc().dump();
   TempDir dir("bad-input");

@@ -20,8 +20,13 @@ std::vector<BuiltinInfo> builtin_scenarios();
 /// The document of the built-in called `name`, if there is one.
 std::optional<nlohmann::json> builtin_document(const std::string& name);
 
+/// The largest scenario file read [bytes]: 1 GiB (about 1.5e7 explicit agents).
+constexpr std::size_t kMaxScenarioBytes = std::size_t{1} << 30;
+
 /// The document for `name_or_path`: a readable file, else a built-in name. `source` is set to
-/// the file name or "built-in NAME" for error messages. Throws InputError if neither exists.
+/// the file name or "built-in NAME" for error messages. Throws InputError if neither exists,
+/// or the file holds a NUL byte (not JSON text) or more than kMaxScenarioBytes; IoError if it
+/// is a directory or cannot be read.
 nlohmann::json load_document(const std::string& name_or_path, std::string& source);
 
 }  // namespace ftnav
