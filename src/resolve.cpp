@@ -37,7 +37,10 @@ Scenario resolve_scenario(const std::string& name_or_path, const Overrides& o) {
     origins.push_back({path, "--set", path});
   }
   try {
-    return scenario_from_json(doc, source);
+    Scenario s = scenario_from_json(doc, source);
+    // the controller's options are read later (Model): its messages name the overrides too
+    for (const Origin& o : origins) s.overridden.push_back({o.path, {o.source, o.field}});
+    return s;
   } catch (const InputError& e) {
     // a problem with an overridden value names the override, not the document
     const std::string& f = e.field();

@@ -104,6 +104,8 @@ const std::vector<std::string> kTopFields = {
 
 }  // namespace
 
+const std::vector<std::string>& scenario_fields() { return kTopFields; }
+
 // Over 80 lines: every top-level field read and checked once, in the order of
 // docs/scenario-format.md; each reading is two lines, and they read best in one place.
 Scenario scenario_from_json(const json& doc, const std::string& source) {
@@ -355,6 +357,11 @@ std::string apply_setting(json& doc, const std::string& setting) {
     a = b + 1;
   }
   const bool top_field = std::find(kTopFields.begin(), kTopFields.end(), parts[0]) != kTopFields.end();
+  // fields whose value is an array: their elements have no names to set
+  for (const char* array_field : {"agents", "static_agents", "obstacles", "events"})
+    if (parts.size() > 1 && parts[0] == array_field)
+      throw InputError("--set", key, "\"" + parts[0] + "\" is an array: --set cannot address its elements "
+                                     "(give them in a scenario file)");
   json* node = &doc;
   if (!top_field) node = &doc["options"];
   for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
@@ -362,6 +369,9 @@ std::string apply_setting(json& doc, const std::string& setting) {
       throw InputError("--set", key, "cannot set a field inside a non-object");
     json& next = (*node)[parts[k]];
     if (next.is_null()) next = json::object();
+    if (next.is_array())
+      throw InputError("--set", key, "\"" + parts[k] + "\" is an array: --set cannot address its elements "
+                                     "(give them in a scenario file)");
     if (!next.is_object())
       throw InputError("--set", key, "\"" + parts[k] + "\" is not an object in the scenario");
     node = &next;

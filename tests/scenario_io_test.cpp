@@ -21,6 +21,7 @@
 
 #include "ftnav/builtin.hpp"
 #include "ftnav/error.hpp"
+#include "ftnav/model.hpp"
 #include "ftnav/scenario_io.hpp"
 
 namespace ftnav {
@@ -383,6 +384,27 @@ TEST(ApplySetting, MalformedSettingsAreInputErrors) {
   EXPECT_EQ(error_of("=5"), "--set: =5: expected KEY=VALUE");
   EXPECT_EQ(error_of("k1=1e999"), "--set: k1: 1e999 is not a finite number");
   EXPECT_EQ(error_of("R.x=1"), "--set: R.x: \"R\" is not an object in the scenario");
+  // an array's elements: said so, not "give either agents or generator" (issue 16, item 9)
+  EXPECT_EQ(error_of("agents.0.start=[1,2]"),
+            "--set: agents.0.start: \"agents\" is an array: --set cannot address its elements (give them in a "
+            "scenario file)");
+}
+
+TEST(Overrides, AControllerOptionFromSetIsNamedAsSetGaveItWithTheFieldItMayMean) {
+  auto error_of = [](const std::string& setting, const std::string& controller) {
+    try {
+      const Model model(resolve_scenario("circle-4", {.settings = {setting}}), controller,
+                        controller.empty() ? "" : "command line");
+      return std::string();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+  };
+  // the option is --set's, whichever source named the controller
+  EXPECT_EQ(error_of("max_neighbors=2.5", "orca"), "--set: options.max_neighbors: must be a whole number");
+  // a word that is not an option may be a misspelt scenario field
+  EXPECT_EQ(error_of("kk1=20", ""),
+            "--set: options.kk1: not an option of controller lbf-paper (did you mean the scenario field \"k1\"?)");
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ftnav/events.hpp"
@@ -74,6 +75,10 @@ struct Scenario {
   std::vector<std::uint32_t> route_start;  ///< (N + 1) as waypoint_start, for route; empty: none
   std::vector<double> route;  ///< (P x dimension) what agent i steers through before its goal:
                               ///< its waypoints, with routing the shortest path through them [m]
+
+  /// Fields set from the command line, for messages only: (field path, (source, as given)),
+  /// e.g. ("options.max_neighbors", ("--set", "max_neighbors")). Not written back.
+  std::vector<std::pair<std::string, std::pair<std::string, std::string>>> overridden;
 
   /// Changes during the run, as given; they apply in time order (ties in the order given),
   /// edit.hpp.

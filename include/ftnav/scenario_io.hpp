@@ -24,6 +24,9 @@ nlohmann::ordered_json to_json(const Scenario& scenario);
 /// One obstacle as scenario documents give it ({"polygon": [...]}, ...), its label if any.
 nlohmann::ordered_json to_json(const Obstacle& obstacle, int dimension);
 
+/// The top-level fields of a scenario document, in the order docs/scenario-format.md lists them.
+const std::vector<std::string>& scenario_fields();
+
 /// Parses JSON text; a syntax error is an InputError naming the line and column.
 nlohmann::json parse_json(const std::string& text, const std::string& source);
 
