@@ -10,7 +10,7 @@ endif()
 # a rebuild after a change elsewhere in the library is then a few files, and an execution does
 # not pay for code it never runs.
 set(FTNAV_READER_SOURCES scenario_io.cpp scenario_write.cpp error.cpp fence.cpp generators.cpp neighbors.cpp
-                          world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp events_io.cpp)
+                          world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp events_io.cpp memory.cpp)
 list(TRANSFORM FTNAV_READER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(scenario_fuzz scenario_fuzz.cpp ${FTNAV_READER_SOURCES})
 target_include_directories(scenario_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)

@@ -29,6 +29,7 @@ add_library(ftnav_core
   events_io.cpp
   fence.cpp
   generators.cpp
+  memory.cpp
   neighbors.cpp
   obstacle_grid.cpp
   obstacle_map.cpp

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <exception>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -82,10 +83,24 @@ constexpr std::size_t kParallelMin = 256;
 
 /// f(i) for every i in [0, n), statically split over the threads. f must only write data of
 /// index i (or thread-private scratch indexed by thread_index()).
+/// An exception thrown by f (std::bad_alloc, say) is rethrown on the calling thread once every
+/// thread has left the region (one leaving an OpenMP region by an exception terminates the
+/// program); the other threads finish their part first.
 template <class F>
 void parallel_for(std::size_t n, F&& f) {
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) f(i);
+  std::exception_ptr error;
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    try {
+      // nowait: a thread that throws skips the loop's end, so the only barrier is the region's
+#pragma omp for schedule(static) nowait
+      for (std::size_t i = 0; i < n; ++i) f(i);
+    } catch (...) {
+#pragma omp critical(ftnav_parallel_error)
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
 }
 
 /// f(order[s]) for every s: parallel_for along a permutation of [0, n), such as the grid's
@@ -107,13 +122,23 @@ template <class T, class Body, class Join>
 T reduce_blocks(std::size_t n, const T& init, Body&& body, Join&& join, std::vector<T>& partials) {
   const std::size_t blocks = (n + kReduceBlock - 1) / kReduceBlock;
   if (partials.size() < blocks) partials.resize(blocks);
-#pragma omp parallel for schedule(static) if (blocks >= 2)
-  for (std::size_t b = 0; b < blocks; ++b) {
-    // accumulated in a local (a register, not a cache line a neighbouring block may share)
-    T part = init;
-    body(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), part);
-    partials[b] = part;
+  std::exception_ptr error;  // as parallel_for: rethrown after the region
+#pragma omp parallel if (blocks >= 2)
+  {
+    try {
+#pragma omp for schedule(static) nowait
+      for (std::size_t b = 0; b < blocks; ++b) {
+        // accumulated in a local (a register, not a cache line a neighbouring block may share)
+        T part = init;
+        body(b * kReduceBlock, std::min(n, (b + 1) * kReduceBlock), part);
+        partials[b] = part;
+      }
+    } catch (...) {
+#pragma omp critical(ftnav_parallel_error)
+      if (!error) error = std::current_exception();
+    }
   }
+  if (error) std::rethrow_exception(error);
   T acc = init;
   for (std::size_t b = 0; b < blocks; ++b) join(acc, partials[b]);
   return acc;

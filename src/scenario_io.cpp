@@ -8,6 +8,7 @@
 
 #include "ftnav/error.hpp"
 #include "ftnav/generators.hpp"
+#include "ftnav/memory.hpp"
 #include "json_reader.hpp"
 #include "events_io.hpp"
 #include "routing.hpp"
@@ -94,6 +95,16 @@ void finish_world(Scenario& s, const std::vector<std::size_t>& waypoint_count, c
         throw InputError(s.source, name(q), "outside the workspace");
   }
   plan_routes(s);
+}
+
+// Refuses, before the agents are made, a scenario whose run would need more memory than the
+// process may allocate (memory.hpp), naming `field` and both sizes.
+void check_memory(const ObjectReader& top, const std::string& field, std::size_t n, std::size_t m, const Scenario& s) {
+  const std::size_t need = run_memory_estimate(n, m, s.dimension), have = memory_available();
+  if (need > have)
+    top.fail(field, "a run of " + std::to_string(n) + " agents and " + std::to_string(m) +
+                        " static agents needs about " + std::to_string(need >> 20) + " MiB, more than the " +
+                        std::to_string(have >> 20) + " MiB this process may allocate (memory, ulimit -v, --max-memory)");
 }
 
 const std::vector<std::string> kTopFields = {
@@ -214,6 +225,11 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
                                            " agents, more than 10^8: give fence.count, or fence: false");
   }
   if (fence) {
+    const double w = p.d_c + 2.0 * fence_radius, ratio = s.R / w;
+    const double count = fence_count >= 0 ? static_cast<double>(fence_count)
+                         : s.dimension == 2 ? 2.0 * std::numbers::pi * ratio
+                                            : 4.0 * std::numbers::pi * ratio * ratio / 0.63;
+    check_memory(top, fence_count >= 0 ? "fence.count" : "R", 0, static_cast<std::size_t>(count), s);
     const std::vector<double> fp =
         fence_positions(s.dimension, s.R, fence_radius, p.d_c, fence_count);
     s.static_position.insert(s.static_position.end(), fp.begin(), fp.end());
@@ -260,6 +276,7 @@ Scenario scenario_from_json(const json& doc, const std::string& source) {
     const long count = g.integer("count", 0);
     require(count >= 1, g, "count", "must be >= 1");
     require(count <= 100000000, g, "count", "at most 10^8 agents");
+    check_memory(top, "generator.count", static_cast<std::size_t>(count), s.M(), s);
     require(type != "random" || s.workspace == WorkspaceShape::disk, g, "type",
             "the random generator places agents in a disk workspace; give agents for a box or none");
     if (type == "circle") {

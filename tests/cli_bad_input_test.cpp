@@ -398,5 +398,52 @@ TEST(CliBadInput, UnknownGeneratorType) {
                        "\"random\"), did you mean \"circle\"?");
 }
 
+
+
+// Out of memory is an error with one line and nothing left behind, never an abort (issue 16,
+// item 3): a thread count beyond any machine, a scenario larger than the memory there is (or
+// than --max-memory), and an allocation that fails halfway under ulimit -v.
+TEST(CliResources, AThreadCountBeyondTheBoundIsRefused) {
+  TempDir dir("resources");
+  const CliResult r = dir.ftnav("run circle-4 --threads 100000000 --quiet --out o");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err, "error: command line: --threads: must be in [1, 1024] (0: all cores)\n");
+  EXPECT_FALSE(fs::exists(dir.work() / "o"));
+}
+
+TEST(CliResources, AScenarioLargerThanTheMemoryAllowedIsRefusedBeforeItsAgentsAreMade) {
+  TempDir dir("resources");
+  write_text(dir.work() / "f.json", R"({"name": "f", "fence": {"count": 100000000},
+                                        "generator": {"type": "circle", "count": 3}})");
+  const CliResult r = dir.ftnav("run f.json --max-memory 1G --quiet --out o");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(r.err.rfind("error: f.json: fence.count: a run of 0 agents and 100000000 static agents needs about ", 0), 0u)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir.work() / "o"));
+  // a generator of 10^8 agents needs about 48 GB: more than a test machine has
+  const CliResult g = dir.ftnav("run random-100000000 --max-memory 8G --quiet --out o");
+  EXPECT_EQ(g.exit_code, 2) << g.err;
+  EXPECT_NE(g.err.find("generator.count: a run of 100000000 agents"), std::string::npos) << g.err;
+}
+
+TEST(CliResources, UnderAnAddressSpaceLimitARunIsRefusedOrFailsWithOneLineNeverAborts) {
+  // it aborted (exit 134) with temporary files left. Now the estimate refuses it (exit 2), or an
+  // allocation that fails halfway is exit 1 (std::bad_alloc through every parallel region)
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: no ulimit -v run under it";
+#endif
+  TempDir dir("resources");
+  for (const char* args : {"random-200000 --t-end 0.002", "random-20000 --t-end 0.01", "random-60000 --t-end 0.01"})
+    for (const char* limit : {"ulimit -v 175000 &&", "ulimit -v 120000 &&"}) {
+      const CliResult r = dir.ftnav(std::string("run ") + args + " --quiet --out o", limit);
+      EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1 || r.exit_code == 2) << args << " " << limit << ": " << r.err;
+      EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+      if (fs::exists(dir.work() / "o"))
+        for (const auto& e : fs::directory_iterator(dir.work() / "o"))
+          EXPECT_NE(e.path().extension(), ".tmp") << e.path() << " left behind";
+      fs::remove_all(dir.work() / "o");
+    }
+}
+
 }  // namespace
 }  // namespace ftnav::test

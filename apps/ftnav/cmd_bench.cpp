@@ -197,7 +197,8 @@ void bench(const BenchArgs& a) {
   for (long n : a.sizes)
     if (n < 2 || n > 100000000) throw InputError("command line", "--sizes", "each N must be in [2, 1e8]");
   for (int t : a.threads)
-    if (t < 0) throw InputError("command line", "--threads", "must be >= 1 (0: all cores)");
+    if (t < 0 || t > kMaxThreads)
+      throw InputError("command line", "--threads", "each must be in [1, " + std::to_string(kMaxThreads) + "] (0: all cores)");
   for (int d : a.dimensions)
     if (d != 2 && d != 3) throw InputError("command line", "--dimensions", "must be 2 or 3");
   for (const auto& s : a.scenarios)

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "ftnav/error.hpp"
+#include "ftnav/memory.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/run_writer.hpp"
 #include "ftnav/scenario_io.hpp"
@@ -30,6 +31,7 @@ struct RunArgs {
   std::string format = "csv";  // trajectory file: "csv" or "npy"
   int threads = 0;             // OpenMP threads of the run; 0: all cores
   bool quiet = false;
+  std::size_t max_memory = 0;  // [bytes] address-space limit of the run; 0: the machine's
   Overrides overrides;
 };
 
@@ -96,7 +98,9 @@ void print_result(const Summary& s, const std::filesystem::path& dir) {
 
 void run(const RunArgs& a) {
   if (a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
-  if (a.threads < 0) throw InputError("command line", "--threads", "must be >= 1 (0: all cores)");
+  if (a.threads < 0 || a.threads > kMaxThreads)
+    throw InputError("command line", "--threads", "must be in [1, " + std::to_string(kMaxThreads) + "] (0: all cores)");
+  if (a.max_memory > 0) set_memory_limit(a.max_memory);
   if (a.format != "csv" && a.format != "npy")
     throw InputError("command line", "--format", "\"" + a.format + "\" is not one of \"csv\", \"npy\"");
   Scenario scenario = resolve_scenario(a.scenario, a.overrides);
@@ -148,8 +152,13 @@ void add_run_command(CLI::App& app) {
                   "trajectory file: csv (trajectory.csv) or npy (trajectory.npy, trajectory_t.npy)")
       ->default_val("csv");
   cmd->add_option("--threads", args->threads,
-                  "threads of the simulation (OpenMP); 0: all cores. Results do not depend on it")
+                  "threads of the simulation (OpenMP), at most " + std::to_string(kMaxThreads) +
+                      "; 0: all cores. Results do not depend on it")
       ->default_val(0);
+  cmd->add_option("--max-memory", args->max_memory,
+                  "address space the run may use (bytes; 512M, 4G); a scenario that needs more is refused "
+                  "before its agents are made. Default: what the machine has")
+      ->transform(CLI::AsSizeValue(false));
   cmd->add_flag("--quiet", args->quiet, "no progress line and no result line");
   add_override_options(*cmd, args->overrides);
   cmd->callback([args] { run(*args); });

@@ -19,6 +19,10 @@ struct Exit {
 inline const CLI::Validator kNonEmptyPath(
     [](const std::string& s) { return s.empty() ? std::string("must not be empty") : std::string(); }, "PATH");
 
+/// The most threads a command takes (--threads): beyond it the OpenMP runtime would allocate
+/// a team for nothing (a 1e8 request aborted on memory).
+constexpr int kMaxThreads = 1024;
+
 /// Adds --set, --dt, --t-end and --seed (scenario_io.hpp's Overrides) to a command.
 void add_override_options(CLI::App& cmd, Overrides& o);
 

@@ -2,6 +2,7 @@
 // Exit codes: 0 the command ran (a run that does not arrive is a result), 2 bad input,
 // 1 an I/O error, 3 `ftnav verify` found a violation.
 #include <iostream>
+#include <new>
 
 #include "commands.hpp"
 #include "ftnav/error.hpp"
@@ -39,6 +40,10 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const std::filesystem::filesystem_error& e) {
     std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::bad_alloc&) {
+    // the stack is unwound: every temporary file was removed on the way (AtomicFile)
+    std::cerr << "error: out of memory (the machine's, or ulimit -v / --max-memory); its temporary files are removed\n";
     return 1;
   }
   return 0;
