@@ -1,5 +1,8 @@
 #include "ftnav/output.hpp"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <bit>
 #include <charconv>
 #include <limits>
@@ -9,15 +12,24 @@
 
 #include "ftnav/error.hpp"
 #include "npy.hpp"
+#include "temp_files.hpp"
 
 namespace ftnav {
 
 namespace fs = std::filesystem;
 
 AtomicFile::AtomicFile(fs::path path) : path_(std::move(path)) {
-  tmp_ = path_.parent_path() / ("." + path_.filename().string() + ".tmp");
+  // unique to the process and the file: two runs into one directory (each refused by the
+  // other's lock, RunDirLock) or two writers of one name never write into one temporary
+  static std::atomic<unsigned long> counter{0};
+  tmp_ = path_.parent_path() / ("." + path_.filename().string() + "." + std::to_string(::getpid()) + "." +
+                                std::to_string(counter.fetch_add(1)) + ".tmp");
+  slot_ = detail::register_temporary(tmp_.string());  // before the file exists: no window
   out_.open(tmp_, std::ios::binary | std::ios::trunc);
-  if (!out_) throw IoError(tmp_.string() + ": cannot open for writing");
+  if (!out_) {
+    detail::unregister_temporary(slot_);
+    throw IoError(tmp_.string() + ": cannot open for writing");
+  }
 }
 
 AtomicFile::~AtomicFile() {
@@ -25,6 +37,7 @@ AtomicFile::~AtomicFile() {
   out_.close();
   std::error_code ec;
   fs::remove(tmp_, ec);
+  detail::unregister_temporary(slot_);
 }
 
 void AtomicFile::commit() {
@@ -35,6 +48,7 @@ void AtomicFile::commit() {
   fs::rename(tmp_, path_, ec);
   if (ec) throw IoError(path_.string() + ": cannot rename into place: " + ec.message());
   committed_ = true;
+  detail::unregister_temporary(slot_);
 }
 
 void write_json_file(const fs::path& path, const nlohmann::ordered_json& doc) {

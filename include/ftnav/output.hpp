@@ -1,7 +1,8 @@
 // Run outputs (docs/outputs.md): scenario.json, trajectory.csv (or trajectory.npy and
 // trajectory_t.npy), distances.csv, summary.json.
 // Every file is written to a temporary name in its directory and renamed when complete, so a
-// reader never sees half a file.
+// reader never sees half a file. The temporary name is unique to the process and the file
+// (`.<name>.<pid>.<n>.tmp`), so that two processes writing one name never share a temporary.
 #pragma once
 
 #include <filesystem>
@@ -17,11 +18,13 @@
 namespace ftnav {
 
 /// A file that appears under its name only when commit() succeeds. Throws IoError on failure;
-/// the temporary file is removed if the object dies uncommitted.
+/// the temporary file is removed if the object dies uncommitted, or by remove_temporary_files().
 class AtomicFile {
  public:
   explicit AtomicFile(std::filesystem::path path);
   const std::filesystem::path& path() const { return path_; }
+  /// The temporary file it writes until commit().
+  const std::filesystem::path& temporary_path() const { return tmp_; }
   ~AtomicFile();
   AtomicFile(const AtomicFile&) = delete;
   AtomicFile& operator=(const AtomicFile&) = delete;
@@ -32,7 +35,13 @@ class AtomicFile {
   std::filesystem::path path_, tmp_;
   std::ofstream out_;
   bool committed_ = false;
+  int slot_ = -1;  // its place among the files remove_temporary_files() removes
 };
+
+/// Removes every temporary file of an AtomicFile alive in this process, and the lock file of
+/// every run directory it holds (RunDirLock, run_dir.hpp). Async-signal-safe: for a handler
+/// that then ends the process at once (`ftnav run`'s second SIGINT).
+void remove_temporary_files() noexcept;
 
 /// Writes a JSON document atomically, indented, with a final newline.
 void write_json_file(const std::filesystem::path& path, const nlohmann::ordered_json& doc);
@@ -44,6 +53,8 @@ std::string format_number(double x);
 class FileRecorder : public Recorder {
  public:
   virtual void finish() = 0;
+  /// The names of the files it writes into the run directory (for its manifest, run.json).
+  virtual std::vector<std::string> files() const = 0;
 };
 
 /// Streams trajectory.csv and distances.csv into a run directory while the run goes on;
@@ -56,6 +67,7 @@ class CsvRecorder final : public FileRecorder {
               std::vector<std::uint64_t> ids = {});
   void record(const Frame& frame) override;
   void finish() override;
+  std::vector<std::string> files() const override { return {"trajectory.csv", "distances.csv"}; }
 
  private:
   AtomicFile trajectory_, distances_;
@@ -76,6 +88,7 @@ class NpyRecorder final : public FileRecorder {
               std::vector<std::uint64_t> ids = {});
   void record(const Frame& frame) override;
   void finish() override;
+  std::vector<std::string> files() const override { return {"trajectory.npy", "trajectory_t.npy", "distances.csv"}; }
 
  private:
   AtomicFile trajectory_, times_, distances_;
