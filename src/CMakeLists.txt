@@ -35,16 +35,19 @@ add_library(ftnav_core
   output.cpp
   resolve.cpp
   routing.cpp
+  run_dir.cpp
   run_writer.cpp
   safety_filter.cpp
   scenario_io.cpp
   scenario_write.cpp
+  sha256.cpp
   integrate.cpp
   simulation.cpp
   step.cpp
   step_check.cpp
   suite.cpp
   summary.cpp
+  temp_files.cpp
   verify.cpp
   verify_world.cpp
   world_io.cpp

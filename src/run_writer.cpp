@@ -16,6 +16,8 @@ RunWriter::RunWriter(Simulation& sim, std::filesystem::path dir, std::int64_t re
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw IoError(dir_.string() + ": cannot create directory: " + ec.message());
+  lock_ = std::make_unique<RunDirLock>(dir_);
+  remove_manifest(dir_);  // before anything is written: the old manifest must not vouch for a mix
   write_json_file(dir_ / "scenario.json", to_json(sim.recorded_scenario()));
   if (record_every > 0) {
     const State& st = sim.state();
@@ -37,6 +39,15 @@ void RunWriter::close() {
   if (recorder_) recorder_->finish();
   write_json_file(dir_ / "scenario.json", to_json(sim_.recorded_scenario()));
   write_json_file(dir_ / "summary.json", to_json(sim_.summary()));
+  // last: run.json vouches for every file of this run, and only once all are in place
+  std::vector<std::string> files = {"scenario.json"};
+  if (recorder_) {
+    const auto more = recorder_->files();
+    files.insert(files.end(), more.begin(), more.end());
+  }
+  files.push_back("summary.json");
+  write_manifest(dir_, files);
+  lock_.reset();
 }
 
 }  // namespace ftnav

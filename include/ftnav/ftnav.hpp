@@ -10,6 +10,7 @@
 //   simulation.hpp   Simulation: the three together, with the run loop and recorders
 //   summary.hpp      Summary, summary.json
 //   output.hpp       run directories: atomic files, trajectory recorders
+//   run_dir.hpp      a run directory as a whole: its lock, its manifest run.json
 //   suite.hpp        suites of cases; verify.hpp the independent check of a recorded run
 //   barrier.hpp      the paper's barrier B_i (eq. 4) and its gradients; vec.hpp its array views
 //   error.hpp        InputError, IoError
@@ -26,6 +27,7 @@
 #include "ftnav/generators.hpp"
 #include "ftnav/model.hpp"
 #include "ftnav/output.hpp"
+#include "ftnav/run_dir.hpp"
 #include "ftnav/run_writer.hpp"
 #include "ftnav/scenario.hpp"
 #include "ftnav/scenario_io.hpp"
