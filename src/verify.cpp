@@ -6,11 +6,13 @@
 #include <fstream>
 #include <iomanip>
 #include <limits>
+#include <set>
 #include <span>
 #include <sstream>
 
 #include "ftnav/barrier.hpp"
 #include "ftnav/error.hpp"
+#include "ftnav/run_dir.hpp"
 #include "neighbors.hpp"
 #include "ftnav/scenario.hpp"
 #include "ftnav/scenario_io.hpp"
@@ -364,7 +366,24 @@ bool VerifyReport::passed() const {
   return frames_below_d_c == 0 && (!has_barrier || max_b_mismatch <= 1e-9);
 }
 
+namespace {
+// The run directory as a whole, before any of it is read: it must be one finished run
+// (run.json, written last, matches every file it lists), and each file verify reads must be
+// among them, not left by an earlier run. A trajectory neither listed nor there is left to
+// read_trajectory, which says the run recorded none.
+void check_run_directory(const fs::path& dir) {
+  const std::set<std::string> listed = check_manifest(dir);
+  for (const char* name : {"scenario.json", "summary.json", "trajectory.csv"}) {
+    std::error_code ec;
+    if (!listed.count(name) && fs::exists(dir / name, ec))
+      throw InputError((dir / name).string(), "",
+                       "not part of the run that run.json records (left by an earlier run?)");
+  }
+}
+}  // namespace
+
 VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
+  check_run_directory(dir);
   const fs::path scenario_path = dir / "scenario.json";
   const Scenario s = scenario_from_json(parse_json(read_file(scenario_path), scenario_path.string()),
                                         scenario_path.string());

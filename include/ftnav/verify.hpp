@@ -69,7 +69,10 @@ struct VerifyReport {
 };
 
 /// Reads RUN_DIR/scenario.json and RUN_DIR/trajectory.csv (and summary.json for the
-/// controller's name). Throws InputError for missing or malformed files.
+/// controller's name), after checking the directory against its manifest run.json
+/// (check_manifest, run_dir.hpp): a run that did not finish, a file changed since, or one
+/// left by an earlier run is refused. Throws InputError for missing, mismatched or malformed
+/// files.
 VerifyReport verify_run(const std::filesystem::path& dir, std::size_t worst = 5);
 
 /// The report as text: one line per check, then the worst cases.
