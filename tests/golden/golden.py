@@ -3,7 +3,8 @@
 
 Each run is `ftnav run` of a short scenario (every controller, 2D and 3D, certified and not,
 both integrators, both trajectory formats). Its fingerprint is the SHA-256 of every data file
-of the run directory (trajectory, distances, scenario.json) and of summary.json in a canonical
+of the run directory (trajectory, distances, scenario.json; not the manifest run.json, whose run
+id is random) and of summary.json in a canonical
 form: keys sorted, the wall-clock fields (wall_seconds, agent_steps_per_second) left out. A
 change of any recorded number, counter or stop reason changes it; a reordering of summary.json's
 fields does not.
@@ -77,7 +78,9 @@ def fingerprint(exe, run, work):
     summary = canonical_summary(os.path.join(out, "summary.json"))
     files = {"summary.json": hashlib.sha256(json.dumps(summary, sort_keys=True).encode()).hexdigest()}
     for f in sorted(os.listdir(out)):
-        if f != "summary.json":
+        # run.json, the manifest, holds a random run id and summary.json's hash (wall-clock
+        # fields included): not a data file, and the data files' hashes are taken here anyway
+        if f not in ("summary.json", "run.json"):
             files[f] = sha256(os.path.join(out, f))
     brief = {k: v for k, v in summary.items() if k != "per_agent"}
     return {"command": [scenario, controller, *extra], "files": files, "summary": brief}
