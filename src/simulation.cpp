@@ -217,9 +217,13 @@ void Simulation::run(Recorder* recorder, std::int64_t record_every,
   const auto t0 = std::chrono::steady_clock::now();
   if (recorder) set_recorder(recorder, record_every);
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  while (step()) {
+  // the flag is read before every step, the first included: a signal that came while the run
+  // directory was being set up stops the run before it takes a step
+  auto interrupted = [&] { return interrupt_flag_ && interrupt_flag_->load(std::memory_order_relaxed); };
+  for (;;) {
+    if (interrupted() && !state_.stopped()) stop(state_, "interrupted");
+    if (!step()) break;
     if (progress) progress(*this);
-    if (interrupt_flag_ && interrupt_flag_->load(std::memory_order_relaxed)) stop(state_, "interrupted");
     state_.wall_seconds = elapsed();
   }
   finish_recording();

@@ -59,15 +59,22 @@ class Progress {
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
 
-// SIGINT / SIGTERM during a run: the handler only raises the flag that Simulation::run polls
-// after every step; the run then records the state reached, writes summary.json with
-// "interrupted": true and the tool exits 128 + signal (130, 143). SA_RESETHAND: a second
-// signal stops the tool at once.
+// SIGINT / SIGTERM: the handler only raises the flag that Simulation::run polls before every
+// step; the run then records the state reached, writes summary.json with "interrupted": true
+// and the tool exits 128 + signal (130, 143). The handlers are installed before anything is
+// read or written, so a signal at any moment of the run gives that outcome (one that comes
+// before the first step stops the run at step 0). A second signal stops the tool at once: the
+// handler removes the temporary files (and the directory's lock file) first, so that even
+// this exit leaves no temporary behind.
 std::atomic<bool> interrupt_requested{false};
 volatile std::sig_atomic_t interrupt_signal = 0;
 static_assert(std::atomic<bool>::is_always_lock_free, "the flag is set from a signal handler");
 
 extern "C" void on_interrupt(int signal) {
+  if (interrupt_requested.load(std::memory_order_relaxed)) {
+    remove_temporary_files();  // async-signal-safe: unlink(2) of fixed paths
+    ::_exit(128 + signal);
+  }
   interrupt_signal = signal;
   interrupt_requested.store(true, std::memory_order_relaxed);
 }
@@ -76,7 +83,9 @@ void install_interrupt_handlers() {
   struct sigaction action = {};
   action.sa_handler = on_interrupt;
   sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESETHAND;
+  sigaddset(&action.sa_mask, SIGINT);  // one handler at a time: the second one sees the flag
+  sigaddset(&action.sa_mask, SIGTERM);
+  action.sa_flags = 0;
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
 }
@@ -95,6 +104,7 @@ void print_result(const Summary& s, const std::filesystem::path& dir) {
 }
 
 void run(const RunArgs& a) {
+  install_interrupt_handlers();  // first: no moment of the run is left to the default action
   if (a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
   if (a.threads < 0) throw InputError("command line", "--threads", "must be >= 1 (0: all cores)");
   if (a.format != "csv" && a.format != "npy")
@@ -114,7 +124,6 @@ void run(const RunArgs& a) {
 
   // every check is done: from here on, files are written
   Simulation sim(std::move(model));
-  install_interrupt_handlers();
   sim.set_interrupt_flag(&interrupt_requested);
   sim.set_threads(a.threads);
   RunWriter out(sim, dir, a.record_every, a.format);
