@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
+#include "ftnav/run_dir.hpp"
 #include "ftnav/suite.hpp"
 
 namespace ftnav::cli {
@@ -36,11 +37,36 @@ auto progress_printer(bool quiet) {
   };
 }
 
+// The output directory of a suite or a comparison, kept as a run directory is (run_dir.hpp):
+// locked from before the first case runs to after its manifest, whose old copy goes first.
+// A directory made here is removed again if the command fails before writing into it (bad
+// input shows up only once the cases run), so that bad input leaves nothing behind.
+class OutputDir {
+ public:
+  explicit OutputDir(std::filesystem::path dir) : dir_(std::move(dir)) {
+    std::error_code ec;
+    made_ = !std::filesystem::exists(dir_, ec);
+    std::filesystem::create_directories(dir_, ec);
+    if (ec) throw IoError(dir_.string() + ": cannot create directory: " + ec.message());
+    lock_ = std::make_unique<RunDirLock>(dir_);
+    remove_manifest(dir_);
+  }
+  ~OutputDir() {
+    lock_.reset();
+    std::error_code ec;
+    if (made_) std::filesystem::remove(dir_, ec);  // only if still empty
+  }
+  OutputDir(const OutputDir&) = delete;
+  OutputDir& operator=(const OutputDir&) = delete;
+
+ private:
+  std::filesystem::path dir_;
+  bool made_ = false;
+  std::unique_ptr<RunDirLock> lock_;
+};
+
 void write_table(const std::filesystem::path& dir, const std::vector<CaseResult>& results,
                  const std::vector<GroupRow>& rows) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw IoError(dir.string() + ": cannot create directory: " + ec.message());
   auto write = [&](const char* name, const std::string& text) {
     AtomicFile f(dir / name);
     f.stream() << text;
@@ -49,6 +75,7 @@ void write_table(const std::filesystem::path& dir, const std::vector<CaseResult>
   write("table.csv", rows_csv(rows));
   write("table.md", rows_markdown(rows));
   write("cases.csv", cases_csv(results));
+  write_manifest(dir, {"table.csv", "table.md", "cases.csv"});  // last: the tables are one result
 }
 
 void run_suite_command(const SuiteArgs& a) {
@@ -57,10 +84,11 @@ void run_suite_command(const SuiteArgs& a) {
     return;
   }
   const std::vector<SuiteCase> cases = suite_cases(a.name);
-  const auto results = run_suite(cases, a.controllers, a.jobs, progress_printer(a.quiet));
-  const auto rows = summarize(results);
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / ("suite-" + a.name)
                                                     : std::filesystem::path(a.out);
+  const OutputDir claimed(dir);
+  const auto results = run_suite(cases, a.controllers, a.jobs, progress_printer(a.quiet));
+  const auto rows = summarize(results);
   write_table(dir, results, rows);
   std::cout << rows_markdown(rows);
   if (!a.quiet) std::cout << "\n  -> " << (dir / "table.md").string() << ", table.csv, cases.csv\n";
@@ -69,6 +97,8 @@ void run_suite_command(const SuiteArgs& a) {
 void run_compare_command(const SuiteArgs& a) {
   // the overrides as given (typed): --dt 1e-7 stays 1e-7, not a rounded decimal text
   const SuiteCase c{a.name, a.name, a.overrides};
+  std::unique_ptr<OutputDir> claimed;
+  if (!a.out.empty()) claimed = std::make_unique<OutputDir>(a.out);
   const auto results = run_suite({c}, a.controllers, a.jobs, progress_printer(a.quiet));
   const auto rows = summarize(results);
   if (!a.out.empty()) write_table(a.out, results, rows);
