@@ -41,12 +41,21 @@ pid_t start_long_run(const TempDir& dir) {
   return pid;
 }
 
+// Whether `dir` holds a temporary file of `name` (AtomicFile: `.<name>.<pid>.<n>.tmp`).
+bool has_temporary_of(const fs::path& dir, const std::string& name) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string f = e.path().filename().string();
+    if (f.rfind("." + name + ".", 0) == 0 && f.size() > 4 && f.substr(f.size() - 4) == ".tmp") return true;
+  }
+  return false;
+}
+
 // Waits until the run loop has started: the recorder's temporary file exists (the signal
 // handlers are installed before it is made). Gives up after 60 s.
 bool wait_for_run_loop(const TempDir& dir, pid_t pid) {
-  const fs::path marker = dir.work() / "out/run/.trajectory.csv.tmp";
   for (int i = 0; i < 6000; ++i) {
-    if (fs::exists(marker)) {
+    if (has_temporary_of(dir.work() / "out/run", "trajectory.csv")) {
       std::this_thread::sleep_for(std::chrono::milliseconds(200));  // let it take some steps
       return true;
     }
@@ -71,6 +80,7 @@ void expect_interrupted_outputs(const TempDir& dir) {
     EXPECT_NE(e.path().filename().string().front(), '.') << "left behind: " << e.path();
   ASSERT_TRUE(fs::exists(run / "scenario.json"));
   ASSERT_TRUE(fs::exists(run / "summary.json"));
+  EXPECT_TRUE(fs::exists(run / "run.json"));  // an interrupted run is a finished one, sealed
   const json summary = json::parse(read_text(run / "summary.json"));
   EXPECT_EQ(summary["interrupted"], true);
   EXPECT_EQ(summary["stop_reason"], "interrupted");
@@ -111,6 +121,50 @@ TEST(Interrupt, SigtermWritesWhatWasRecordedAndExits143) {
   ASSERT_EQ(::kill(pid, SIGTERM), 0);
   EXPECT_EQ(exit_code_of(pid), 143) << read_text(dir.root() / "capture/stderr");
   expect_interrupted_outputs(dir);
+}
+
+// Issue 16, item 5: a signal as soon as the run directory is being set up (scenario.json's
+// temporary or scenario.json itself there, before the run loop). The handlers are installed
+// before the first write and the flag is read before the first step: an interrupted run,
+// complete and sealed (run.json), and no temporary left.
+TEST(Interrupt, SignalWhileScenarioJsonIsWrittenGivesAnInterruptedRun) {
+  for (int sig : {SIGINT, SIGTERM}) {
+    TempDir dir("interrupt-early");
+    const pid_t pid = start_long_run(dir);
+    ASSERT_GT(pid, 0);
+    const fs::path run = dir.work() / "out/run";
+    bool seen = false;
+    for (int i = 0; i < 20000000 && !seen; ++i) {  // no sleep: the window is short
+      seen = has_temporary_of(run, "scenario.json") || fs::exists(run / "scenario.json");
+      if (i % 1000 == 999 && ::waitpid(pid, nullptr, WNOHANG) == pid) FAIL() << "the run ended on its own";
+    }
+    ASSERT_TRUE(seen);
+    ASSERT_EQ(::kill(pid, sig), 0);
+    EXPECT_EQ(exit_code_of(pid), 128 + sig) << read_text(dir.root() / "capture/stderr");
+    for (const auto& e : fs::directory_iterator(run))
+      EXPECT_NE(e.path().filename().string().front(), '.') << "left behind: " << e.path();
+    ASSERT_TRUE(fs::exists(run / "summary.json"));
+    const json summary = json::parse(read_text(run / "summary.json"));
+    EXPECT_EQ(summary["interrupted"], true);
+    EXPECT_TRUE(fs::exists(run / "run.json"));
+    const CliResult v = dir.ftnav("verify out/run");
+    EXPECT_NE(v.exit_code, 2) << v.out << v.err;  // a finished run that verify reads
+  }
+}
+
+// A second signal stops the tool at once, and still leaves no temporary file (the handler
+// removes them). Before: SA_RESETHAND let the second signal kill the tool, its temporaries
+// (.trajectory.csv.tmp, .distances.csv.tmp) left behind.
+TEST(Interrupt, SecondSignalStopsAtOnceWithoutTemporaries) {
+  TempDir dir("interrupt-twice");
+  const pid_t pid = start_long_run(dir);
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for_run_loop(dir, pid)) << read_text(dir.root() / "capture/stderr");
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  EXPECT_EQ(exit_code_of(pid), 130) << read_text(dir.root() / "capture/stderr");
+  for (const auto& e : fs::directory_iterator(dir.work() / "out/run"))
+    EXPECT_NE(e.path().filename().string().front(), '.') << "left behind: " << e.path();
 }
 
 TEST(Interrupt, RunToTheEndIsNotInterrupted) {
@@ -167,7 +221,7 @@ TEST(OutputFaults, ReadOnlyDirectory) {
   }
   // an existing read-only run directory, and a new one inside a read-only directory
   CliResult r = dir.ftnav("run circle-4 --t-end 0.01 --quiet --out ro/run", prefix);
-  expect_io_error(r, "ro/run/.scenario.json.tmp: cannot open for writing");
+  expect_io_error(r, "ro/run/.ftnav.lock: cannot open the lock file: Permission denied");
   EXPECT_TRUE(fs::is_empty(dir.work() / "ro/run"));
   r = dir.ftnav("run circle-4 --t-end 0.01 --quiet --out ro/new", prefix);
   expect_io_error(r, "ro/new: cannot create directory: Permission denied");
@@ -176,24 +230,38 @@ TEST(OutputFaults, ReadOnlyDirectory) {
 }
 
 // A full disk, imitated: a temporary file of AtomicFile is a link to /dev/full, where every
-// write fails with ENOSPC. Nothing may appear under the file's own name.
-CliResult run_with_full(const TempDir& dir, const std::string& file) {
+// write fails with ENOSPC. Nothing may appear under the file's own name. The temporary's name
+// holds the tool's pid and the number of AtomicFiles made before it in the process
+// (`.<name>.<pid>.<n>.tmp`): a shell makes the link with its own pid ($$) and then execs the
+// tool, which keeps it. `n`: scenario.json 0, trajectory.csv 1, distances.csv 2, scenario.json
+// again 3, summary.json 4, run.json 5.
+CliResult run_with_full(const TempDir& dir, const std::string& file, int n) {
   fs::create_directories(dir.work() / "out");
-  fs::create_symlink("/dev/full", dir.work() / "out" / ("." + file + ".tmp"));
-  return dir.ftnav("run circle-4 --t-end 0.01 --quiet --out out");
+  const std::string link = "out/." + file + ".$$." + std::to_string(n) + ".tmp";
+  return dir.ftnav("run circle-4 --t-end 0.01 --quiet --out out",
+                   "sh -c " + shell_quote("ln -s /dev/full " + link + " && exec \"$0\" \"$@\""));
+}
+
+// the message names the temporary, whose pid part the test does not know
+void expect_full_disk_error(const CliResult& r, const std::string& file, int n) {
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  const std::string head = "error: out/." + file + ".", tail = "." + std::to_string(n) + ".tmp: write failed (disk full?)\n";
+  EXPECT_EQ(r.err.rfind(head, 0), 0u) << r.err;
+  EXPECT_TRUE(r.err.size() > tail.size() && r.err.substr(r.err.size() - tail.size()) == tail) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST(OutputFaults, FullDiskAtScenarioJson) {
   TempDir dir("faults");
-  const CliResult r = run_with_full(dir, "scenario.json");
-  expect_io_error(r, "out/.scenario.json.tmp: write failed (disk full?)");
+  const CliResult r = run_with_full(dir, "scenario.json", 0);
+  expect_full_disk_error(r, "scenario.json", 0);
   EXPECT_TRUE(fs::is_empty(dir.work() / "out"));  // the link itself is removed with the temporary
 }
 
 TEST(OutputFaults, FullDiskAtTrajectory) {
   TempDir dir("faults");
-  const CliResult r = run_with_full(dir, "trajectory.csv");
-  expect_io_error(r, "out/.trajectory.csv.tmp: write failed (disk full?)");
+  const CliResult r = run_with_full(dir, "trajectory.csv", 1);
+  expect_full_disk_error(r, "trajectory.csv", 1);
   // scenario.json was complete before the run; no trajectory, distances or summary appear
   EXPECT_EQ(entries(dir.work() / "out"), std::vector<std::string>{"scenario.json"});
   EXPECT_NO_THROW(json::parse(read_text(dir.work() / "out/scenario.json")));
@@ -201,10 +269,22 @@ TEST(OutputFaults, FullDiskAtTrajectory) {
 
 TEST(OutputFaults, FullDiskAtSummary) {
   TempDir dir("faults");
-  const CliResult r = run_with_full(dir, "summary.json");
-  expect_io_error(r, "out/.summary.json.tmp: write failed (disk full?)");
+  const CliResult r = run_with_full(dir, "summary.json", 4);
+  expect_full_disk_error(r, "summary.json", 4);
+  // no run.json: the directory is not a finished run, and verify says so
   EXPECT_EQ(entries(dir.work() / "out"),
             (std::vector<std::string>{"distances.csv", "scenario.json", "trajectory.csv"}));
+  const CliResult v = dir.ftnav("verify out");
+  EXPECT_EQ(v.exit_code, 2) << v.err;
+  EXPECT_EQ(v.err.rfind("error: out/run.json: missing", 0), 0u) << v.err;
+}
+
+TEST(OutputFaults, FullDiskAtManifest) {
+  TempDir dir("faults");
+  const CliResult r = run_with_full(dir, "run.json", 5);
+  expect_full_disk_error(r, "run.json", 5);
+  EXPECT_EQ(entries(dir.work() / "out"),
+            (std::vector<std::string>{"distances.csv", "scenario.json", "summary.json", "trajectory.csv"}));
 }
 
 }  // namespace
