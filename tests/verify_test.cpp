@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli_test_util.hpp"
+#include "ftnav/run_dir.hpp"
 
 namespace ftnav::test {
 namespace {
@@ -72,12 +73,17 @@ class Verify : public testing::Test {
     ASSERT_EQ(csv_[0], "t,agent,x,y,vx,vy,B");
   }
 
-  // a copy of the run directory with trajectory.csv replaced by `csv` (nullptr: removed)
-  std::string copy_with(const std::string& name, const std::string* csv) {
+  // a copy of the run directory with trajectory.csv replaced by `csv` (nullptr: removed),
+  // sealed again with a manifest of its own (`seal`), so that verify reads the edited file
+  // rather than refusing it for not matching run.json (Verify.EditWithoutItsManifestIsRefused)
+  std::string copy_with(const std::string& name, const std::string* csv, bool seal = true) {
     const fs::path to = dir_.work() / name;
     fs::copy(dir_.work() / "run", to, fs::copy_options::recursive);
     if (csv) write_text(to / "trajectory.csv", *csv);
     else fs::remove(to / "trajectory.csv");
+    std::vector<std::string> files = {"scenario.json", "distances.csv", "summary.json"};
+    if (csv) files.push_back("trajectory.csv");
+    if (seal) write_manifest(to, files);
     return name;
   }
 
@@ -190,9 +196,20 @@ TEST_F(Verify, DirectoryWithoutTrajectoryIsBadInput) {
   const CliResult run = dir_.ftnav("run crossing.json --quiet --threads 1 --record-every 0 --out norec");
   ASSERT_EQ(run.exit_code, 0) << run.err;
   expect_one_line_error_naming(dir_.ftnav("verify norec"), "trajectory.csv");
-  // and a directory that is not a run at all names scenario.json
+  // and a directory that is not a run at all has no manifest
   fs::create_directories(dir_.work() / "empty");
-  expect_one_line_error_naming(dir_.ftnav("verify empty"), "scenario.json");
+  expect_one_line_error_naming(dir_.ftnav("verify empty"), "run.json");
+}
+
+// The same edit as TwoAgentsCloserThanDcFail without a new manifest: verify refuses the
+// directory (exit 2, naming the file) before it reads it, since it is not the run recorded.
+TEST_F(Verify, EditWithoutItsManifestIsRefused) {
+  std::vector<std::string> csv = csv_;
+  csv[csv.size() / 2] += "0";  // one more digit in the last field of a middle row
+  const std::string text = join(csv);
+  const CliResult r = dir_.ftnav("verify " + copy_with("unsealed", &text, false));
+  expect_one_line_error_naming(r, "unsealed/trajectory.csv");
+  EXPECT_NE(r.err.find("does not match run.json"), std::string::npos) << r.err;
 }
 
 }  // namespace
