@@ -51,6 +51,10 @@ void AtomicFile::commit() {
   detail::unregister_temporary(slot_);
 }
 
+void AtomicFile::check() const {
+  if (!out_) throw IoError(tmp_.string() + ": write failed (disk full?)");
+}
+
 void write_json_file(const fs::path& path, const nlohmann::ordered_json& doc) {
   AtomicFile f(path);
   f.stream() << doc.dump(2) << '\n';
@@ -153,6 +157,8 @@ void CsvRecorder::record(const Frame& f) {
     trajectory_.stream() << line_;
   }
   write_distances_line(distances_.stream(), f, pair_ids_, line_, slot_);
+  trajectory_.check();
+  distances_.check();
 }
 
 void CsvRecorder::finish() {
@@ -216,6 +222,9 @@ void NpyRecorder::record(const Frame& f) {
                              static_cast<std::streamsize>(buffer_.size() * sizeof(double)));
   times_.stream().write(reinterpret_cast<const char*>(&f.t), sizeof(double));
   write_distances_line(distances_.stream(), f, pair_ids_, line_, slot_);
+  trajectory_.check();
+  times_.check();
+  distances_.check();
   ++frames_;
 }
 

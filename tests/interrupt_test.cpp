@@ -251,6 +251,26 @@ void expect_full_disk_error(const CliResult& r, const std::string& file, int n) 
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
+TEST(OutputFaults, AFullDiskStopsALongRunAtOnceNotAtItsEnd) {
+  // agents too slow to arrive (k1 = 1e-3) over t_end = 1e5 s: 1e8 steps. The write error used
+  // to be seen only when the files were closed, at the end; now the first frame that cannot be
+  // written stops the run (this test would otherwise outlast its timeout)
+  TempDir dir("faults");
+  fs::create_directories(dir.work() / "out");
+  const std::string link = "out/.trajectory.csv.$$.1.tmp";
+  const CliResult r = dir.ftnav("run circle-4 --t-end 100000 --set k1=0.001 --quiet --out out",
+                                "sh -c " + shell_quote("ln -s /dev/full " + link + " && exec \"$0\" \"$@\""));
+  expect_full_disk_error(r, "trajectory.csv", 1);
+  EXPECT_FALSE(fs::exists(dir.work() / "out/summary.json"));
+}
+
+TEST(OutputFaults, AStdoutThatCannotBeWrittenIsAnError) {
+  TempDir dir("faults");
+  const CliResult r = dir.ftnav("scenarios", "sh -c " + shell_quote("exec \"$0\" \"$@\" >/dev/full"));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(r.err, "error: stdout: write failed\n");
+}
+
 TEST(OutputFaults, FullDiskAtScenarioJson) {
   TempDir dir("faults");
   const CliResult r = run_with_full(dir, "scenario.json", 0);

@@ -46,5 +46,11 @@ int main(int argc, char** argv) {
     std::cerr << "error: out of memory (the machine's, or ulimit -v / --max-memory); its temporary files are removed\n";
     return 1;
   }
+  // a result that could not be written (stdout a full disk, a closed pipe) is not a success
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << "error: stdout: write failed\n";
+    return 1;
+  }
   return 0;
 }

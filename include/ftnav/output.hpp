@@ -30,6 +30,9 @@ class AtomicFile {
   AtomicFile& operator=(const AtomicFile&) = delete;
   std::ostream& stream() { return out_; }
   void commit();
+  /// Throws IoError ("write failed (disk full?)") if a write to the stream has failed: a
+  /// recorder calls it after every frame, so a full disk stops a run at once, not at its end.
+  void check() const;
 
  private:
   std::filesystem::path path_, tmp_;
