@@ -1,5 +1,6 @@
 // The step's stages at a state (neighbours, metrics, control, stop) and the step loop with
 // its certification; step.hpp tells the order, src/integrate.cpp proposes and commits.
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -38,6 +39,33 @@ void obstacle_metrics(const Scenario& s, State& st, Workspace::Impl& ws) {
   st.min_clearance = std::min(st.min_clearance, t.min_clearance);
 }
 
+// A pair clear of its safety distance sd at both ends of a step that came closer during it
+// (straight-line motion from x_k, ws.x_new, to x_{k+1}, st.x; a static agent stays): one more
+// pair below its safety distance, and in contact below r_i + r_j. Closed form: with
+// p = x_i - x_j at x_k and q its change over the step, min over s in [0, 1] of ||p + s q||^2 is
+// at s* = clamp(-p.q / q.q, 0, 1). A pair already too close at x_k was counted there.
+void count_within_step(const Scenario& s, const State& st, const Workspace::Impl& ws, std::size_t i, std::size_t j,
+                       double sd, double contact, PairTally& part) {
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  double p[3], q[3], pp = 0.0, pq = 0.0, qq = 0.0;
+  for (std::size_t k = 0; k < dim; ++k) {
+    const double xj0 = j < n ? ws.x_new[j * dim + k] : s.static_position[(j - n) * dim + k];
+    const double xj1 = j < n ? st.x[j * dim + k] : xj0;
+    p[k] = ws.x_new[i * dim + k] - xj0;
+    q[k] = (st.x[i * dim + k] - ws.x_new[i * dim + k]) - (xj1 - xj0);
+    pp += p[k] * p[k];
+    pq += p[k] * q[k];
+    qq += q[k] * q[k];
+  }
+  if (!(pp >= sd * sd) || !(qq > 0.0)) return;
+  const double t = std::clamp(-pq / qq, 0.0, 1.0);
+  double m2 = 0.0;
+  for (std::size_t k = 0; k < dim; ++k) m2 += (p[k] + t * q[k]) * (p[k] + t * q[k]);
+  if (!(m2 < sd * sd)) return;
+  ++part.below_safety;
+  if (m2 < contact * contact) ++part.in_contact;
+}
+
 // the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
 // in contact) and B_i(x_k)
 void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
@@ -60,14 +88,17 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
               if (j != i) part.min_clearance = std::min(part.min_clearance, std::sqrt(d2) - s.safety_distance(i, j));
             });
           const double reach = p.d_c + (s.radius_of(i) - p.r) + excess;  // the largest safety distance of i
-          if (!(d < reach)) continue;
-          // every pair closer than its safety distance, each kinetic pair once
-          ws.grid.for_each_within(&st.x[i * dim], reach, [&](std::size_t j, double d2) {
+          if (!(d < reach + ws.sweep)) continue;
+          // every pair closer than its safety distance, each kinetic pair once: at x_{k+1}, or
+          // (a step that was not certified) within the step from x_k
+          ws.grid.for_each_within(&st.x[i * dim], reach + ws.sweep, [&](std::size_t j, double d2) {
             if (j == i || (j < n && j < i)) return;
-            const double sd = s.safety_distance(i, j);
-            if (!(d2 < sd * sd)) return;
+            const double sd = s.safety_distance(i, j), contact = s.radius_of(i) + s.radius_of(j);
+            if (!(d2 < sd * sd)) {
+              if (ws.within_step) count_within_step(s, st, ws, i, j, sd, contact, part);
+              return;
+            }
             ++part.below_safety;
-            const double contact = s.radius_of(i) + s.radius_of(j);
             if (d2 < contact * contact) ++part.in_contact;
           });
         }
@@ -150,8 +181,11 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   find_nearest(ws.grid, st.neighborhood);
   find_nearest_obstacles(s, model.obstacles(), st.x, st.neighborhood);
 
-  // stage: metrics of the state x_k
+  // stage: metrics of the state x_k (within the step that led to it, once: not again when
+  // an edited state is evaluated anew, whose x_new no longer holds the state before)
   update_metrics(model, st, ws);
+  ws.within_step = false;
+  ws.sweep = 0.0;
 
   // stage: control
   model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles(), st.nominal},

@@ -438,9 +438,10 @@ TEST(CliResources, UnderAnAddressSpaceLimitARunIsRefusedOrFailsWithOneLineNeverA
       const CliResult r = dir.ftnav(std::string("run ") + args + " --quiet --out o", limit);
       EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1 || r.exit_code == 2) << args << " " << limit << ": " << r.err;
       EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-      if (fs::exists(dir.work() / "o"))
+      if (fs::exists(dir.work() / "o")) {
         for (const auto& e : fs::directory_iterator(dir.work() / "o"))
           EXPECT_NE(e.path().extension(), ".tmp") << e.path() << " left behind";
+      }
       fs::remove_all(dir.work() / "o");
     }
 }
