@@ -14,7 +14,7 @@ namespace {
 TEST(Overflow, AVelocityWhoseNormOverflowsIsADivergenceWithItsReason) {
   for (const char* controller : {"lbf-paper", "lbf", "gradient"})
     for (const double k1 : {1e200, 1e300}) {
-      Scenario s = resolve_scenario("circle-4", {.settings = {"k1=" + std::to_string(k1), "t_end=1"}});
+      Scenario s = resolve_scenario("circle-4", {.dt = {}, .t_end = {}, .seed = {}, .settings = {"k1=" + std::to_string(k1), "t_end=1"}});
       Simulation sim(std::move(s), controller);
       sim.run();
       const Summary sum = sim.summary();
@@ -26,12 +26,12 @@ TEST(Overflow, AVelocityWhoseNormOverflowsIsADivergenceWithItsReason) {
 
 TEST(Overflow, AnEpsWhoseInverseOverflowsIsRefused) {
   try {
-    resolve_scenario("circle-4", {.settings = {"eps=1e-320"}});
+    resolve_scenario("circle-4", {.dt = {}, .t_end = {}, .seed = {}, .settings = {"eps=1e-320"}});
     ADD_FAILURE() << "accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("eps: must be >= 1e-300"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(resolve_scenario("circle-4", {.settings = {"eps=1e-300"}}));
+  EXPECT_NO_THROW(resolve_scenario("circle-4", {.dt = {}, .t_end = {}, .seed = {}, .settings = {"eps=1e-300"}}));
 }
 
 }  // namespace

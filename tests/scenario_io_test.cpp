@@ -393,7 +393,7 @@ TEST(ApplySetting, MalformedSettingsAreInputErrors) {
 TEST(Overrides, AControllerOptionFromSetIsNamedAsSetGaveItWithTheFieldItMayMean) {
   auto error_of = [](const std::string& setting, const std::string& controller) {
     try {
-      const Model model(resolve_scenario("circle-4", {.settings = {setting}}), controller,
+      const Model model(resolve_scenario("circle-4", {.dt = {}, .t_end = {}, .seed = {}, .settings = {setting}}), controller,
                         controller.empty() ? "" : "command line");
       return std::string();
     } catch (const InputError& e) {
