@@ -44,6 +44,10 @@ void obstacle_metrics(const Scenario& s, State& st, Workspace::Impl& ws) {
 // pair below its safety distance, and in contact below r_i + r_j. Closed form: with
 // p = x_i - x_j at x_k and q its change over the step, min over s in [0, 1] of ||p + s q||^2 is
 // at s* = clamp(-p.q / q.q, 0, 1). A pair already too close at x_k was counted there.
+// A pair held at its safety distance (ORCA's, say) dips below it between two states by the
+// chord of its motion, L^2 / (8 d) (1e-7 m at 2 m/s and dt = 1e-3): below the safety distance
+// within a step counts only deeper than kWithinStepMargin sd, the margin lbf keeps its rows at.
+constexpr double kWithinStepMargin = 1e-6;
 void count_within_step(const Scenario& s, const State& st, const Workspace::Impl& ws, std::size_t i, std::size_t j,
                        double sd, double contact, PairTally& part) {
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
@@ -61,8 +65,8 @@ void count_within_step(const Scenario& s, const State& st, const Workspace::Impl
   const double t = std::clamp(-pq / qq, 0.0, 1.0);
   double m2 = 0.0;
   for (std::size_t k = 0; k < dim; ++k) m2 += (p[k] + t * q[k]) * (p[k] + t * q[k]);
-  if (!(m2 < sd * sd)) return;
-  ++part.below_safety;
+  const double floor = sd * (1.0 - kWithinStepMargin);
+  if (m2 < floor * floor) ++part.below_safety;
   if (m2 < contact * contact) ++part.in_contact;
 }
 
