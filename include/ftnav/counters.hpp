@@ -70,10 +70,13 @@ inline constexpr std::array<CounterInfo<RunCounters>, 5> kRunCounters = {{
     {"safety_violations", &RunCounters::safety_violations, "pair-states",
      "sum over evaluated states of the pairs whose centres are closer than their safety distance (d_c for "
      "two agents of radius r, else r_i + r_j + d_c - 2 r): each kinetic pair once per state, each "
-     "kinetic-static pair too, arrived agents included (a pair too close for 100 states counts 100); and each "
-     "agent closer to an obstacle than its obstacle clearance r_i + d_c - 2 r, once per state"},
+     "kinetic-static pair too, arrived agents included (a pair too close for 100 states counts 100); each "
+     "agent closer to an obstacle than its obstacle clearance r_i + d_c - 2 r, once per state; and, after a "
+     "step that was not certified, each pair clear at both of its states whose straight-line motion came "
+     "closer than its safety distance less 1e-6 of it during the step, once per step"},
     {"collisions", &RunCounters::collisions, "pair-states",
-     "the subset of those whose centres are closer than r_i + r_j, the sum of their radii (to an obstacle: r_i)"},
+     "the subset of those whose centres are closer than r_i + r_j, the sum of their radii (to an obstacle: "
+     "r_i), at a state or during a step"},
     {"barrier_increases", &RunCounters::barrier_increases, "steps",
      "steps k >= 1 where B_i(x_k) > B_i(x_{k-1}) + 1e-12 abs(B_i(x_{k-1})) for some agent that had not arrived "
      "before the step (each B_i against that state's nearest agent, so a change of neighbour can raise it). "
