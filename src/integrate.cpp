@@ -170,7 +170,6 @@ void commit(const Model& model, State& st, Workspace::Impl& ws, double h) {
       ++part.left;
     }
     st.path_length[i] += std::sqrt(len2);
-    part.longest = std::max(part.longest, std::sqrt(len2));
     if (!st.barrier.empty())
       st.barrier_prev[i] = st.arrived[i] ? std::numeric_limits<double>::quiet_NaN() : st.barrier[i];
     if (!std::isnan(ws.arrive_at[i])) {
@@ -188,11 +187,9 @@ void commit(const Model& model, State& st, Workspace::Impl& ws, double h) {
         acc.max_speed = std::max(acc.max_speed, part.max_speed);
         acc.left += part.left;
         acc.arrived += part.arrived;
-        acc.longest = std::max(acc.longest, part.longest);
       },
       ws.commit_partials);
   ws.within_step = !model.certified();
-  ws.sweep = ws.within_step ? 2.0 * done.longest : 0.0;
   st.max_speed = std::max(st.max_speed, done.max_speed);
   st.counters.left_workspace += done.left;
   st.arrived_count += static_cast<std::size_t>(done.arrived);

@@ -70,6 +70,13 @@ void count_within_step(const Scenario& s, const State& st, const Workspace::Impl
   if (m2 < contact * contact) ++part.in_contact;
 }
 
+// ||x_{k+1} - x_k|| of agent i after a step that was not certified (ws.within_step) [m]
+double step_length(const State& st, const Workspace::Impl& ws, std::size_t i, std::size_t dim) {
+  double l2 = 0.0;
+  for (std::size_t k = 0; k < dim; ++k) l2 += (st.x[i * dim + k] - ws.x_new[i * dim + k]) * (st.x[i * dim + k] - ws.x_new[i * dim + k]);
+  return std::sqrt(l2);
+}
+
 // the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
 // in contact) and B_i(x_k)
 void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
@@ -92,18 +99,26 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
               if (j != i) part.min_clearance = std::min(part.min_clearance, std::sqrt(d2) - s.safety_distance(i, j));
             });
           const double reach = p.d_c + (s.radius_of(i) - p.r) + excess;  // the largest safety distance of i
-          if (!(d < reach + ws.sweep)) continue;
-          // every pair closer than its safety distance, each kinetic pair once: at x_{k+1}, or
-          // (a step that was not certified) within the step from x_k
-          ws.grid.for_each_within(&st.x[i * dim], reach + ws.sweep, [&](std::size_t j, double d2) {
-            if (j == i || (j < n && j < i)) return;
+          // a step that was not certified: pairs that came within their safety distance during
+          // it are within it + L_i + L_j at its end, so within reach + 2 L_i of the one of them
+          // that moved farther, which counts the pair (one fast agent widens only its own search)
+          const double L_i = ws.within_step ? step_length(st, ws, i, dim) : 0.0;
+          if (!(d < reach + 2.0 * L_i)) continue;
+          ws.grid.for_each_within(&st.x[i * dim], reach + 2.0 * L_i, [&](std::size_t j, double d2) {
+            if (j == i) return;
             const double sd = s.safety_distance(i, j), contact = s.radius_of(i) + s.radius_of(j);
-            if (!(d2 < sd * sd)) {
-              if (ws.within_step) count_within_step(s, st, ws, i, j, sd, contact, part);
+            if (d2 < sd * sd) {  // too close at x_{k+1}: each kinetic pair once, from the lower index
+              if (j < n && j < i) return;
+              ++part.below_safety;
+              if (d2 < contact * contact) ++part.in_contact;
               return;
             }
-            ++part.below_safety;
-            if (d2 < contact * contact) ++part.in_contact;
+            if (!ws.within_step) return;
+            if (j < n) {
+              const double L_j = step_length(st, ws, j, dim);
+              if (L_j > L_i || (L_j == L_i && j < i)) return;  // the pair is the other's
+            }
+            count_within_step(s, st, ws, i, j, sd, contact, part);
           });
         }
       },
@@ -189,7 +204,6 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   // an edited state is evaluated anew, whose x_new no longer holds the state before)
   update_metrics(model, st, ws);
   ws.within_step = false;
-  ws.sweep = 0.0;
 
   // stage: control
   model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles(), st.nominal},

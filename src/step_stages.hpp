@@ -30,7 +30,6 @@ struct CommitTally {                 ///< the commit stage
   double max_speed = 0.0;            ///< [m/s]
   std::int64_t left = 0;             ///< agents that left the workspace in this step
   std::int64_t arrived = 0;          ///< agents that arrived in this step
-  double longest = 0.0;              ///< the longest step of an agent [m]
 };
 
 struct Workspace::Impl {
@@ -50,11 +49,9 @@ struct Workspace::Impl {
   std::vector<CommitTally> commit_partials;
   std::vector<std::int64_t> count_partials;
   StepCheckScratch step_check;
-  /// After a step that was not certified: x_new holds x_k, the state before it, and sweep is
-  /// twice the longest step [m] (two agents that came within a distance during the step are
-  /// within it + sweep at its end), so that the metrics count pairs that came too close within
-  /// the step, not only at its ends. 0 otherwise (certified steps keep every pair clear).
-  double sweep = 0.0;
+  /// After a step that was not certified: x_new holds x_k, the state before it, so that the
+  /// metrics count pairs that came too close within the step, not only at its ends (certified
+  /// steps keep every pair clear).
   bool within_step = false;
 };
 

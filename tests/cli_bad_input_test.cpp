@@ -412,6 +412,9 @@ TEST(CliResources, AThreadCountBeyondTheBoundIsRefused) {
 }
 
 TEST(CliResources, AScenarioLargerThanTheMemoryAllowedIsRefusedBeforeItsAgentsAreMade) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "--max-memory limits the address space, of which AddressSanitizer needs terabytes";
+#endif
   TempDir dir("resources");
   write_text(dir.work() / "f.json", R"({"name": "f", "fence": {"count": 100000000},
                                         "generator": {"type": "circle", "count": 3}})");
