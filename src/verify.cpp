@@ -39,6 +39,7 @@ struct Frames {
   std::vector<std::size_t> first;   // (frames + 1) frame k's rows are [first[k], first[k+1])
   std::vector<std::uint64_t> id;    // (rows)
   std::vector<double> x;            // (rows x dim)
+  std::vector<double> v;            // (rows x dim)
   std::vector<double> B;            // (rows)
 };
 
@@ -83,10 +84,12 @@ Frames read_trajectory(const fs::path& path, int dim, bool& has_barrier) {
     if (!(agent >= 0.0 && agent == std::floor(agent) && agent < 9e15))
       throw InputError(source, "line " + std::to_string(lineno) + ": agent", "expected an agent id (an integer >= 0)");
     const auto id = static_cast<std::uint64_t>(agent);
-    // a frame is a run of rows of one time, ids ascending
+    // a frame is a run of rows of one time, ids ascending; a row of the same time that starts
+    // again at the frame's first id begins a new frame (a duplicated frame: check_times fails it)
     const bool same_frame = !f.t.empty() && t == f.t.back() && id > f.id.back();
+    const bool again = !f.t.empty() && t == f.t.back() && id == f.id[f.first.back()];
     if (!same_frame) {
-      if (!f.t.empty() && t == f.t.back())
+      if (!f.t.empty() && t == f.t.back() && !again)
         throw InputError(source, "line " + std::to_string(lineno) + ": agent",
                          "agent " + std::to_string(id) + " after agent " + std::to_string(f.id.back()) +
                              " at the same time (rows by frame, agents in order of their ids)");
@@ -95,6 +98,7 @@ Frames read_trajectory(const fs::path& path, int dim, bool& has_barrier) {
     }
     f.id.push_back(id);
     for (int k = 0; k < dim; ++k) f.x.push_back(parse_number(cells[2 + k], source, lineno, "x"));
+    for (int k = 0; k < dim; ++k) f.v.push_back(parse_number(cells[2 + dim + k], source, lineno, "v"));
     const double B = parse_number(cells.back(), source, lineno, "B");
     if (!cells.back().empty()) has_barrier = true;
     f.B.push_back(B);
@@ -102,6 +106,90 @@ Frames read_trajectory(const fs::path& path, int dim, bool& has_barrier) {
   if (f.t.empty()) throw InputError(source, "", "no frames");
   f.first.push_back(f.id.size());
   return f;
+}
+
+std::string num(double x) {
+  std::ostringstream o;
+  o << std::setprecision(4) << x;
+  return o.str();
+}
+
+// the shortest decimal that reads back to x (as trajectory.csv writes it)
+std::string num_exact(double x) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return std::string(buf, res.ptr);
+}
+
+// What summary.json says about the steps, for the time sequence.
+struct StepFacts {
+  bool known = false;      // summary.json was read
+  double dt_min = 0.0;     // [s] the shortest accepted step
+  long long steps = -1;    // committed steps
+};
+
+void time_problem(VerifyReport& r, const std::string& what) {
+  if (r.time_problems++ == 0) r.first_time_problem = what;
+}
+
+// The time sequence (docs/outputs.md, "ftnav verify", "Time sequence"). The run records the
+// state after every K-th step (K = record_every) and the final state. While every step was
+// full (summary dt_min == dt) t = steps dt exactly, so frame m sits at (s0 + m K) dt, s0 the
+// first frame's step; the last frame is the final state, at most K steps after the one before.
+// With shortened steps (certified halving) every step lies in [dt_min, dt], so a gap of K steps
+// lies in [K dt_min, K dt]: some integer K must fit every gap but the last. In both cases, with
+// the first frame at t = 0, ceil(steps / K) + 1 frames (frames - 2 < steps / K <= frames - 1).
+// Times equal within 1e-9 dt [s].
+void check_times(const Frames& f, double dt, const StepFacts& facts, VerifyReport& r) {
+  const std::size_t F = f.t.size();
+  const double tol = 1e-9 * dt;
+  for (std::size_t k = 0; k < F; ++k) {
+    if (!std::isfinite(f.t[k])) time_problem(r, "t = " + num(f.t[k]) + ": not a finite time");
+    else if (k > 0 && !(f.t[k] > f.t[k - 1]))
+      time_problem(r, "t = " + num_exact(f.t[k]) + " s: not after the frame before it (t = " + num_exact(f.t[k - 1]) +
+                          " s): a duplicated or reordered frame");
+  }
+  if (r.time_problems > 0) return;
+  if (r.has_summary && std::abs(f.t[F - 1] - r.sum_t_final) > tol * std::max(1.0, r.sum_t_final / dt))
+    time_problem(r, "t = " + num_exact(f.t[F - 1]) + " s: the last frame is not at summary.json's t_final " +
+                        num_exact(r.sum_t_final) + " s (the final state's frame missing?)");
+  r.full_steps = !facts.known || facts.dt_min >= dt;
+  double k_lo = 1.0, k_hi = std::numeric_limits<double>::infinity();  // the K that fit
+  if (r.full_steps && F >= 3) {
+    const double s0 = std::round(f.t[0] / dt), K = std::round((f.t[1] - f.t[0]) / dt);
+    k_lo = k_hi = K;
+    for (std::size_t m = 0; m + 1 < F && K >= 1.0; ++m) {
+      const double expect = (s0 + static_cast<double>(m) * K) * dt;
+      if (std::abs(f.t[m] - expect) > tol * std::max(1.0, s0 + static_cast<double>(m) * K)) {
+        time_problem(r, "t = " + num_exact(f.t[m]) + " s: expected t = " + num_exact(expect) + " s (every " +
+                            num(K) + " steps of dt " + num(dt) + " s): a frame missing or out of place before it");
+        return;
+      }
+    }
+  } else if (F >= 3) {
+    for (std::size_t m = 0; m + 2 < F; ++m) {
+      const double gap = f.t[m + 1] - f.t[m];
+      k_lo = std::max(k_lo, std::ceil(gap / dt - 1e-9));
+      k_hi = std::min(k_hi, std::floor(gap / facts.dt_min + 1e-9));
+    }
+  }
+  if (facts.steps >= 0 && f.t[0] == 0.0 && F >= 2) {
+    // frames - 2 < steps / K <= frames - 1
+    const double st = static_cast<double>(facts.steps), fm = static_cast<double>(F);
+    k_lo = std::max(k_lo, std::ceil(st / (fm - 1.0) - 1e-9));
+    if (F >= 3) k_hi = std::min(k_hi, std::ceil(st / (fm - 2.0)) - 1.0);
+  }
+  if (F >= 2 && (F >= 3 || facts.steps >= 0) && k_lo <= k_hi && f.t[F - 1] - f.t[F - 2] > k_lo * dt + tol * (1.0 + f.t[F - 1] / dt))
+    time_problem(r, "t = " + num_exact(f.t[F - 1]) + " s: the last frame is more than K = " + num(k_lo) +
+                        " steps after the one before (t = " + num_exact(f.t[F - 2]) + " s): a frame missing before it");
+  if (k_lo > k_hi)
+    time_problem(r, "t = " + num_exact(f.t[0]) + " .. " + num_exact(f.t[F - 1]) + " s: " + std::to_string(F) +
+                        " frames over " + std::to_string(facts.steps) + " steps fit no record_every K (gaps of K steps "
+                        "of dt_min to dt): a frame missing or duplicated");
+  else if (F >= 3 && k_lo == k_hi)
+    r.record_every = static_cast<std::int64_t>(k_lo);
+  else if (F == 2 && f.t[0] == 0.0 && facts.steps > 0)
+    r.record_every = 0;  // one gap: K >= steps, not derivable
 }
 
 // The agents of each frame, replayed from the scenario's events (events.hpp) on their own,
@@ -181,12 +269,6 @@ struct AgentTable {
   }
 };
 
-std::string num(double x) {
-  std::ostringstream o;
-  o << std::setprecision(4) << x;
-  return o.str();
-}
-
 // Keeps the `cap` findings that come first under `before`.
 template <class Before>
 void keep_worst(std::vector<VerifyFinding>& v, const VerifyFinding& f, std::size_t cap, Before before) {
@@ -195,6 +277,131 @@ void keep_worst(std::vector<VerifyFinding>& v, const VerifyFinding& f, std::size
   auto at = std::upper_bound(v.begin(), v.end(), f, before);
   v.insert(at, f);
   if (v.size() > cap) v.pop_back();
+}
+
+constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+
+// The straight-line closest approach of a pair over an interval [m]: p = x_i - x_j at its
+// start, w = their relative displacement; min over s in [0, 1] of ||p + s w||, at
+// s* = clamp(-p.w / ||w||^2, 0, 1) (the certified steps' closest_approach, src/step_check.cpp).
+template <int D>
+double closest_approach(const Vec<D>& p, const Vec<D>& w) {
+  const double w2 = w.squaredNorm();
+  const double s = w2 > 0.0 ? std::clamp(-p.dot(w) / w2, 0.0, 1.0) : 0.0;
+  return (p + s * w).norm();
+}
+
+// Between two frames (x0: the earlier one's rows, x1: the later's), straight-line motion of
+// every kinetic agent i in both (prev[i]: its row in x0, kNone if none) and of each pair with
+// another such agent or a static one: the closed-form minimum distance (closest_approach),
+// against the pair's safety distance and r_i + r_j. Pairs: all (brute), or from the later
+// frame's grid within safety distance + ||dx_i|| + max_k ||dx_k|| of x_i (a pair that came
+// closer than its safety distance on the line is within that at the end of it).
+template <int D, class Named>
+void check_interval(const Scenario& s, const double* x0, const double* x1, const std::vector<std::size_t>& prev,
+                    bool brute, const UniformGrid& grid, double t0, Named named, VerifyReport& r) {
+  const std::size_t n = s.N(), m = s.M();
+  double max_step = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (prev[i] != kNone) max_step = std::max(max_step, (Vec<D>(row<D>(x1, i)) - Vec<D>(row<D>(x0, prev[i]))).norm());
+  const double excess = s.largest_excess();
+  bool below = false, collide = false;
+  auto pair = [&](std::size_t i, std::size_t j) {
+    if (j < n && (j <= i || prev[j] == kNone)) return;  // each kinetic pair once
+    const Vec<D> a0 = row<D>(x0, prev[i]);
+    Vec<D> w = Vec<D>(row<D>(x1, i)) - a0, p;
+    if (j < n) {
+      const Vec<D> b0 = row<D>(x0, prev[j]);
+      p = a0 - b0;
+      w -= Vec<D>(row<D>(x1, j)) - b0;
+    } else {
+      p = a0 - Vec<D>(row<D>(s.static_position.data(), j - n));
+    }
+    const double d = closest_approach<D>(p, w);
+    below |= d < s.safety_distance(i, j);
+    collide |= d < s.radius_of(i) + s.radius_of(j);
+    if (d < r.path_min_distance) {
+      r.path_min_distance = d;
+      r.path_closest = {t0, named(i), named(j), d, false};
+    }
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (prev[i] == kNone) continue;
+    if (brute) {
+      for (std::size_t j = 0; j < n + m; ++j) pair(i, j);
+    } else {
+      const Vec<D> a1 = row<D>(x1, i);
+      const double reach = s.params.d_c + (s.radius_of(i) - s.params.r) + excess + (a1 - Vec<D>(row<D>(x0, prev[i]))).norm() + max_step;
+      grid.for_each_within(a1.data(), reach, [&](std::size_t j, double) { pair(i, j); });
+    }
+  }
+  r.intervals_below += below;
+  r.intervals_colliding += collide;
+}
+
+// How far x lies outside the workspace [m] (0 inside): beyond R (disk, ball) or beyond the
+// box's nearest face; never with none.
+template <int D>
+double outside_by(const Scenario& s, const Vec<D>& x) {
+  if (s.in_workspace(x.data())) return 0.0;
+  if (s.workspace == WorkspaceShape::disk) return x.norm() - s.R;
+  double d = 0.0;
+  for (int k = 0; k < D; ++k) d = std::max({d, s.box_min[k] - x[k], x[k] - s.box_max[k]});
+  return d;
+}
+
+// Every row of frame k: x and v finite (v may be non-finite in the last frame of a diverged
+// run, docs/outputs.md, trajectory.csv), B finite where the run records B (the same exception);
+// the workspace; and the speed since the agent's row in the frame before (prev),
+// ||x_i(k) - x_i(k-1)|| / (t_k - t_{k-1}) [m/s], against r.speed_limit. Returns whether every
+// position is finite (the geometric checks need it).
+template <int D, class Named>
+bool check_rows(const Scenario& s, const Frames& f, std::size_t k, const std::vector<std::size_t>& prev, Named named,
+                std::set<std::uint64_t>& outside, VerifyReport& r) {
+  const std::size_t first = f.first[k], rows = f.first[k + 1] - first;
+  const bool last_of_diverged = k + 1 == f.t.size() && r.sum_diverged;
+  bool finite = true;
+  for (std::size_t i = 0; i < rows; ++i) {
+    const Vec<D> x = row<D>(&f.x[first * D], i), v = row<D>(&f.v[first * D], i);
+    const double B = f.B[first + i];
+    const bool x_ok = x.allFinite(), v_ok = v.allFinite() || last_of_diverged;
+    const bool b_ok = !r.has_barrier || std::isfinite(B) || last_of_diverged;
+    finite &= x_ok;
+    if (!(x_ok && v_ok && b_ok) && r.bad_numbers++ == 0)
+      r.first_bad_number = "t = " + num(f.t[k]) + " s, agent " + std::to_string(named(i)) + ": " +
+                           (!x_ok ? "position" : !v_ok ? "velocity" : "B") + " not a finite number";
+    if (!v.allFinite()) ++r.diverging;
+    if (!x_ok) continue;
+    const double out = outside_by<D>(s, x);
+    if (out > 0.0) {
+      ++r.outside_rows;
+      outside.insert(named(i));
+      if (out > r.worst_outside.value) r.worst_outside = {f.t[k], named(i), 0, out, false};
+    }
+    const double dt = k > 0 ? f.t[k] - f.t[k - 1] : 0.0;
+    if (prev[i] == kNone || !(dt > 0.0)) continue;
+    const Vec<D> x0 = row<D>(&f.x[f.first[k - 1] * D], prev[i]);
+    const double speed = (x - x0).norm() / dt;  // [m/s]
+    if (!std::isfinite(speed) || speed > r.speed_limit) ++r.diverging;
+    if (!(speed <= r.max_frame_speed)) {
+      r.max_frame_speed = speed;
+      r.fastest = {f.t[k - 1], named(i), 0, speed, false};
+    }
+  }
+  return finite;
+}
+
+// prev[i]: the row in frame k-1 of frame k's row i, by id (rows ascend by id in both), kNone
+// where the agent was not there.
+void match_rows(const Frames& f, std::size_t k, std::vector<std::size_t>& prev) {
+  const std::size_t a = f.first[k], rows = f.first[k + 1] - a;
+  prev.assign(rows, kNone);
+  if (k == 0) return;
+  std::size_t j = f.first[k - 1];
+  for (std::size_t i = 0; i < rows; ++i) {
+    while (j < a && f.id[j] < f.id[a + i]) ++j;
+    if (j < a && f.id[j] == f.id[a + i]) prev[i] = j - f.first[k - 1];
+  }
 }
 
 // Over 80 lines: one pass over the frames that computes every check of the report together
@@ -222,8 +429,12 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
   auto by_size = [](const VerifyFinding& a, const VerifyFinding& b) { return a.value > b.value; };
   auto by_small = [](const VerifyFinding& a, const VerifyFinding& b) { return a.value < b.value; };
 
+  std::vector<std::size_t> prev_row;
+  std::set<std::uint64_t> outside;
+  r.path_min_distance = std::numeric_limits<double>::infinity();
+  bool prev_finite = true;
   for (std::size_t k = 0; k < frames; ++k) {
-    const bool changed = table.advance(f.t[k]) || k == 0;
+    bool changed = table.advance(f.t[k]) || k == 0 || !prev_finite;
     const std::size_t m = s.M(), rows = f.first[k + 1] - f.first[k];
     n = s.N();
     if (rows != n || !std::equal(table.id.begin(), table.id.end(), f.id.begin() + static_cast<long>(f.first[k])))
@@ -243,9 +454,14 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
     }
     // findings name agents by id, static agents after every id (who() below)
     auto named = [&](std::size_t j) { return j < n ? table.id[j] : r.agents + (j - n); };
+    match_rows(f, k, prev_row);
+    const bool finite = check_rows<D>(s, f, k, prev_row, named, outside, r);
+    const bool measure_interval = k > 0 && prev_finite;
+    prev_finite = finite;
+    if (!finite) continue;  // no geometry on a non-finite position (check_rows counted it)
     const double* x = &f.x[f.first[k] * D];
     if (!brute) grid.build(D, std::span<const double>(x, n * D), s.static_position);
-    bool below = false;
+    bool below = false, collide = false;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec<D> x_i = row<D>(x, i);
       double best = std::numeric_limits<double>::infinity();
@@ -265,10 +481,13 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
         best = q.distance;
       }
       nearest[i] = best_j;
+      collide |= best < s.radius_of(i) + s.radius_of(best_j);
       double clearance = best - s.safety_distance(i, best_j);
       if (spread > 0.0) {
         auto consider = [&](std::size_t j, double d) {
-          if (j != i) clearance = std::min(clearance, d - s.safety_distance(i, j));
+          if (j == i) return;
+          clearance = std::min(clearance, d - s.safety_distance(i, j));
+          collide |= d < s.radius_of(i) + s.radius_of(j);
         };
         if (brute) {
           for (std::size_t j = 0; j < n + m; ++j) consider(j, (x_i - position(x, j)).norm());
@@ -307,7 +526,8 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
       if (table.routed[i]) continue;
       if (r.has_barrier) {
         const double rec = f.B[f.first[k] + i];
-        const double mis = std::abs(rec - b.B) / std::max(std::abs(b.B), 1e-300);
+        // the same infinity recorded as recomputed (x0 = 0 at the end of a diverged run) agrees
+        const double mis = rec == b.B ? 0.0 : std::abs(rec - b.B) / std::max(std::abs(b.B), 1e-300);
         if (!(mis <= r.max_b_mismatch)) {  // NaN counts as the worst
           r.max_b_mismatch = std::isnan(mis) ? std::numeric_limits<double>::infinity() : mis;
           r.worst_b_mismatch = {f.t[k], table.id[i], named(best_j), rec, false};
@@ -322,6 +542,9 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
           if (B[i] > B_prev[i] * (1.0 + 1e-12)) {
             ++r.increases;
             r.increases_at_switch += switched;
+            // beyond Euler's second order: a step that meets dB/dt <= 0 at its start may still
+            // raise B by O(dt^2); 1e-3 relative is far above what was measured (1e-6)
+            r.increases_beyond_euler += !switched && B[i] > B_prev[i] * (1.0 + 1e-3);
             keep_worst(r.worst_increases, {f.t[k - 1], table.id[i], named(nearest_prev[i]), (B[i] - B_prev[i]) / B_prev[i], switched},
                        worst, by_size);
           }
@@ -337,10 +560,14 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
       gnorm_prev[i] = b.g.norm();
     }
     r.frames_below_d_c += below;
+    r.frames_colliding += collide;
+    if (measure_interval)
+      check_interval<D>(s, &f.x[f.first[k - 1] * D], x, prev_row, brute, grid, f.t[k - 1], named, r);
     std::swap(nearest, nearest_prev);
     std::swap(B, B_prev);
   }
   r.routed_agents = table.ever_routed;
+  r.outside_agents = outside.size();
   if (rho_all.empty()) {
     r.rate_median = std::numeric_limits<double>::quiet_NaN();
   } else {
@@ -363,8 +590,127 @@ std::string who(const VerifyReport& r, const VerifyFinding& f) {
 }  // namespace
 
 bool VerifyReport::passed() const {
-  return frames_below_d_c == 0 && (!has_barrier || max_b_mismatch <= 1e-9);
+  return std::all_of(verdicts.begin(), verdicts.end(), [](const VerifyVerdict& v) { return v.kept || !v.promised || !v.judged; });
 }
+
+namespace {
+// Which promises a controller makes (docs/outputs.md, "ftnav verify", the table of promises):
+// the record and the summary are every run's; lbf promises no pair below its safety distance
+// at any instant and B non-increasing where not relaxed (docs/controllers.md, lbf, "What is
+// promised"); lbf-paper the paper's claims (docs/theory.md: Theorem 1, safety and finite-time
+// stability; Lemma 2, B decreasing; section III, every agent in the workspace disk). The
+// others promise none of these (orca only for feasible programs, apf and cbf-qp not at all
+// under uncertified Euler steps).
+bool promises(const std::string& controller, const std::string& promise) {
+  if (promise == "record" || promise == "summary") return true;
+  if (controller == "lbf-paper") return true;
+  if (controller == "lbf") return promise == "safety" || promise == "barrier";
+  return false;
+}
+
+void verdict(VerifyReport& r, const char* promise, bool kept, const std::string& detail, bool judged = true) {
+  r.verdicts.push_back({promise, kept, promises(r.controller, promise), judged, detail});
+}
+
+void judge_record(VerifyReport& r) {
+  std::ostringstream o;
+  o << r.frames << " frames";
+  if (r.time_problems > 0)
+    o << ", " << r.time_problems << " out of sequence, the first " << r.first_time_problem;
+  else if (r.record_every > 0)
+    o << " every K = " << r.record_every << " steps" << (r.full_steps ? " (at multiples of K dt)" : " (steps shortened)")
+      << ", the last at t_final";
+  else
+    o << " in sequence, the last at t_final";
+  o << "; " << r.bad_numbers << " rows with a non-finite number";
+  if (r.bad_numbers > 0) o << ", the first " << r.first_bad_number;
+  if (r.has_barrier) o << "; recorded B against recomputed: max relative difference " << num(r.max_b_mismatch);
+  verdict(r, "record", r.time_problems == 0 && r.bad_numbers == 0 && (!r.has_barrier || r.max_b_mismatch <= 1e-9),
+          o.str());
+}
+
+// summary.json's numbers against the frames, a subset of its evaluated states: it must show at
+// least what they show (a minimum no larger, violations, collisions, agents outside).
+void judge_summary(VerifyReport& r) {
+  if (!r.has_summary) return verdict(r, "summary", false, "no summary.json to compare with");
+  std::vector<std::string> wrong;
+  if (r.min_distance < r.sum_min_distance * (1.0 - 1e-12))
+    wrong.push_back("summary understates how close agents came: min_distance " + num(r.sum_min_distance) +
+                    " m, the frames " + num(r.min_distance) + " m (t = " + num(r.closest.t) + " s)");
+  if (r.frames_below_d_c > 0 && r.sum_safety_violations == 0)
+    wrong.push_back("summary understates safety_violations: 0, the frames " + std::to_string(r.frames_below_d_c));
+  if (r.frames_colliding > 0 && r.sum_collisions == 0)
+    wrong.push_back("summary understates collisions: 0, the frames " + std::to_string(r.frames_colliding));
+  if (static_cast<long long>(r.outside_agents) > r.sum_left_workspace)
+    wrong.push_back("summary understates left_workspace: " + std::to_string(r.sum_left_workspace) + ", the frames " +
+                    std::to_string(r.outside_agents));
+  std::string detail = "min_distance " + num(r.sum_min_distance) + " m <= the frames' " + num(r.min_distance) +
+                       " m; safety_violations, collisions, left_workspace cover the frames'";
+  if (!wrong.empty()) {
+    detail.clear();
+    for (const std::string& w : wrong) detail += (detail.empty() ? "" : "; ") + w;
+  }
+  verdict(r, "summary", wrong.empty(), detail);
+}
+
+void judge_safety(VerifyReport& r) {
+  std::ostringstream o;
+  o << "min distance " << num(r.min_distance) << " m in the frames, " << num(r.path_min_distance)
+    << " m between recorded frames (straight-line motion" << (r.record_every == 1 ? "" : ", an approximation of the "
+    "path unless every step is recorded") << "); " << r.frames_below_d_c << " frames and " << r.intervals_below
+    << " intervals below a safety distance, " << r.frames_colliding << " frames and " << r.intervals_colliding
+    << " intervals with a collision (below r_i + r_j)";
+  if (r.obstacles) o << "; obstacles in the frames only";
+  verdict(r, "safety", r.frames_below_d_c == 0 && r.intervals_below == 0, o.str());
+}
+
+void judge_barrier(VerifyReport& r) {
+  if (!r.has_barrier) return;
+  std::ostringstream o;
+  const std::size_t plain = r.increases - r.increases_at_switch;
+  o << "B increased in " << r.increases << " of " << r.intervals << " agent-intervals, " << r.increases_at_switch
+    << " across a nearest-agent switch, " << plain << " without (" << r.increases_beyond_euler
+    << " beyond Euler's O(dt^2), 1e-3 relative)";
+  bool kept = r.increases == 0, judged = true;
+  if (r.controller == "lbf" && r.record_every != 1) {
+    // between frames K > 1 steps apart a switch of the nearest agent is not seen
+    judged = false;
+    o << "; lbf allows them across a switch and where relaxed, which frames K = " << r.record_every
+      << " steps apart cannot tell (record every step to decide)";
+  } else if (r.controller == "lbf") {
+    // lbf: allowed across a switch, and where relaxed: each increase beyond Euler's error needs
+    // at least one relaxed agent-step in its interval
+    kept = static_cast<long long>(r.increases_beyond_euler) <= r.sum_barrier_relaxed;
+    o << "; lbf allows them across a switch and where B was relaxed (summary barrier_relaxed "
+      << r.sum_barrier_relaxed << " agent-steps): " << (kept ? "allowed" : "more than were relaxed, a violation");
+  } else if (r.controller == "lbf-paper") {
+    o << "; the paper promises B decreasing (Lemma 2): " << (kept ? "none" : "every increase is a violation");
+  }
+  verdict(r, "barrier", kept, o.str(), judged);
+}
+
+void judge(VerifyReport& r) {
+  judge_record(r);
+  judge_summary(r);
+  judge_safety(r);
+  judge_barrier(r);
+  {
+    std::ostringstream o;
+    o << r.outside_agents << " agents outside the workspace in " << r.outside_rows << " agent-frames";
+    if (r.outside_agents > 0)
+      o << ", the farthest " << num(r.worst_outside.value) << " m outside at t = " << num(r.worst_outside.t) << " s, agent "
+        << r.worst_outside.agent;
+    o << " (summary left_workspace " << r.sum_left_workspace << ")";
+    verdict(r, "workspace", r.outside_agents == 0, o.str());
+  }
+  std::ostringstream o;
+  o << "max speed between frames " << num(r.max_frame_speed) << " m/s at t = " << num(r.fastest.t) << " s, agent "
+    << r.fastest.agent << " (limit 10 R = " << num(r.speed_limit) << " m/s); " << r.diverging
+    << " agent-intervals above it or with a non-finite velocity";
+  if (r.sum_diverged) o << "; summary: diverged, " << r.sum_divergence_reason;
+  verdict(r, "divergence", r.diverging == 0 && !r.sum_diverged, o.str());
+}
+}  // namespace
 
 namespace {
 // The run directory as a whole, before any of it is read: it must be one finished run
@@ -382,6 +728,40 @@ void check_run_directory(const fs::path& dir) {
 }
 }  // namespace
 
+namespace {
+long long counter(const nlohmann::json& sum, const char* name) {
+  return sum.contains(name) && sum[name].is_number_integer() ? sum[name].get<long long>() : 0;
+}
+
+// What summary.json reports, to compare with the frames (null numbers: +infinity, "did not
+// happen"), and what the time sequence needs (StepFacts).
+StepFacts read_summary(const fs::path& path, VerifyReport& r) {
+  StepFacts facts;
+  if (!fs::exists(path)) return facts;
+  const nlohmann::json sum = parse_json(read_file(path), path.string());
+  auto number = [&](const char* name, double fallback) {
+    return sum.contains(name) && sum[name].is_number() ? sum[name].get<double>() : fallback;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  if (sum.contains("controller") && sum["controller"].is_string()) r.controller = sum["controller"].get<std::string>();
+  r.has_summary = true;
+  r.sum_min_distance = number("min_distance", inf);
+  r.sum_t_final = number("t_final", 0.0);
+  r.sum_safety_violations = counter(sum, "safety_violations");
+  r.sum_collisions = counter(sum, "collisions");
+  r.sum_left_workspace = counter(sum, "left_workspace");
+  r.sum_barrier_relaxed = counter(sum, "barrier_relaxed");
+  r.sum_rate_relaxed = counter(sum, "rate_relaxed");
+  r.sum_diverged = sum.contains("diverged") && sum["diverged"].is_boolean() && sum["diverged"].get<bool>();
+  if (sum.contains("divergence_reason") && sum["divergence_reason"].is_string())
+    r.sum_divergence_reason = sum["divergence_reason"].get<std::string>();
+  facts.known = true;
+  facts.dt_min = number("dt_min", 0.0);
+  facts.steps = counter(sum, "steps");
+  return facts;
+}
+}  // namespace
+
 VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
   check_run_directory(dir);
   const fs::path scenario_path = dir / "scenario.json";
@@ -390,11 +770,7 @@ VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
   VerifyReport r;
   r.scenario = s.name;
   r.controller = s.controller;
-  const fs::path summary_path = dir / "summary.json";
-  if (fs::exists(summary_path)) {
-    const nlohmann::json sum = parse_json(read_file(summary_path), summary_path.string());
-    if (sum.contains("controller") && sum["controller"].is_string()) r.controller = sum["controller"].get<std::string>();
-  }
+  const StepFacts facts = read_summary(dir / "summary.json", r);
   // every id that exists at some time: the scenario's agents and those its events add
   r.agents = s.N() + static_cast<std::size_t>(std::count_if(s.events.begin(), s.events.end(),
                                                             [](const Event& e) { return e.kind == Event::Kind::add; }));
@@ -403,11 +779,50 @@ VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
   r.own_radii = !s.default_radii();
   r.k1 = s.params.k1;
   r.alpha = s.params.alpha;
+  r.speed_limit = 10.0 * s.R;  // [m/s] ten workspace radii per second
   const Frames f = read_trajectory(dir / "trajectory.csv", s.dimension, r.has_barrier);
   r.frames = f.t.size();
+  check_times(f, s.params.dt, facts, r);
   with_dimension(s.dimension, [&](auto d) { check<decltype(d)::value>(s, f, worst, r); });
+  judge(r);
   return r;
 }
+
+namespace {
+// Whether lbf or lbf-paper allows one increase of B (docs/controllers.md): lbf across a
+// nearest-agent switch, and without one only where it relaxed B; the paper none.
+std::string allowed(const VerifyReport& r, const VerifyFinding& w) {
+  if (r.controller == "lbf")
+    return w.switched ? " (allowed)"
+                      : r.sum_barrier_relaxed > 0 ? " (allowed only where relaxed: barrier_relaxed " +
+                                                        std::to_string(r.sum_barrier_relaxed) + ")"
+                                                  : " (a violation: lbf relaxed no B)";
+  if (r.controller == "lbf-paper") return " (a violation: the paper promises B decreasing)";
+  return "";
+}
+
+void format_barrier(std::ostringstream& o, const VerifyReport& r) {
+  if (!r.has_barrier) {
+    o << "----  barrier: the controller records no B; B checks skipped\n";
+    return;
+  }
+  if (r.routed_agents > 0)
+    o << "----  barrier: " << r.routed_agents << " agents steer through route points (their target changes between "
+      << "frames): their B is not checked\n";
+  o << (r.max_b_mismatch <= 1e-9 ? "PASS" : "FAIL") << "  recorded B against B recomputed from the positions: max relative "
+    << "difference " << num(r.max_b_mismatch);
+  if (r.max_b_mismatch > 0.0) o << " at " << who(r, r.worst_b_mismatch);
+  o << "\n";
+  o << "info  B increases: " << r.increases << " of " << r.intervals << " agent-intervals ("
+    << r.increases_at_switch << " across a nearest-agent switch)\n";
+  for (const VerifyFinding& w : r.worst_increases)
+    o << "        +" << num(100.0 * w.value) << "% at " << who(r, w) << allowed(r, w) << "\n";
+  o << "info  finite-time rate, rho = -(dB/dt) / (k1 ||grad B||^(alpha+1)): met (rho >= 0.99) in " << r.rate_met
+    << " of " << r.intervals << " agent-intervals, median rho " << num(r.rate_median)
+    << " (a measurement over intervals, not a verdict)\n";
+  for (const VerifyFinding& w : r.worst_rate) o << "        rho " << num(w.value) << " at " << who(r, w) << "\n";
+}
+}  // namespace
 
 std::string format_report(const VerifyReport& r) {
   std::ostringstream o;
@@ -422,24 +837,23 @@ std::string format_report(const VerifyReport& r) {
   // agents of their own radii: the safety distance is the pair's
   if (r.own_radii) o << " (each pair's own safety distance: min clearance " << num(r.min_clearance) << " m)";
   o << "\n";
-  if (!r.has_barrier) {
-    o << "----  barrier: the controller records no B; B checks skipped\n";
-    return o.str();
+  o << (r.intervals_below == 0 ? "PASS" : "FAIL") << "  distance between recorded frames, straight-line motion"
+    << (r.record_every == 1 ? " (every step recorded: exact for Euler steps)" : " (an approximation of the path)")
+    << ": min " << num(r.path_min_distance) << " m";
+  if (std::isfinite(r.path_min_distance)) o << " from " << who(r, r.path_closest);
+  o << "; " << r.intervals_below << " intervals below a safety distance, " << r.intervals_colliding
+    << " with a collision (below r_i + r_j)\n";
+  format_barrier(o, r);
+  o << "verdict, one line per promise (docs/outputs.md, \"ftnav verify\"):\n";
+  std::string broken;
+  for (const VerifyVerdict& v : r.verdicts) {
+    o << (!v.judged ? "----" : v.kept ? "PASS" : "FAIL") << "  " << v.promise << ": " << v.detail;
+    if (!v.promised) o << " (not promised by " << r.controller << ": not in the exit code)";
+    o << "\n";
+    if (!v.kept && v.promised && v.judged) broken += (broken.empty() ? "" : ", ") + v.promise;
   }
-  if (r.routed_agents > 0)
-    o << "----  barrier: " << r.routed_agents << " agents steer through route points (their target changes between "
-      << "frames): their B is not checked\n";
-  o << (r.max_b_mismatch <= 1e-9 ? "PASS" : "FAIL") << "  recorded B against B recomputed from the positions: max relative "
-    << "difference " << num(r.max_b_mismatch);
-  if (r.max_b_mismatch > 0.0) o << " at " << who(r, r.worst_b_mismatch);
-  o << "\n";
-  o << "info  B increases: " << r.increases << " of " << r.intervals << " agent-intervals ("
-    << r.increases_at_switch << " across a nearest-agent switch)\n";
-  for (const VerifyFinding& w : r.worst_increases)
-    o << "        +" << num(100.0 * w.value) << "% at " << who(r, w) << "\n";
-  o << "info  finite-time rate, rho = -(dB/dt) / (k1 ||grad B||^(alpha+1)): met (rho >= 0.99) in " << r.rate_met
-    << " of " << r.intervals << " agent-intervals, median rho " << num(r.rate_median) << "\n";
-  for (const VerifyFinding& w : r.worst_rate) o << "        rho " << num(w.value) << " at " << who(r, w) << "\n";
+  if (broken.empty()) o << "exit 0: every promise of " << r.controller << " kept\n";
+  else o << "exit 3: broken: " << broken << "\n";
   return o.str();
 }
 

@@ -3,6 +3,7 @@
 // (src/verify_world.cpp), not by the simulation's counters alone.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "cli_test_util.hpp"
@@ -90,7 +91,13 @@ TEST(BuiltinWorld, GoingThroughAnObstacleIsCountedAndFailsVerify) {
   EXPECT_GT(r.summary["safety_violations"].get<int>(), 0);
   EXPECT_GT(r.summary["collisions"].get<int>(), 0);
   EXPECT_LT(r.summary["min_clearance"].get<double>(), -2.0);  // through the middle of the rock
-  EXPECT_FALSE(r.verify.passed());
+  // apf promises no safety (docs/outputs.md, "ftnav verify"): the safety verdict fails, reported
+  // but not in the exit code
+  const auto safety = std::find_if(r.verify.verdicts.begin(), r.verify.verdicts.end(),
+                                   [](const VerifyVerdict& v) { return v.promise == "safety"; });
+  ASSERT_NE(safety, r.verify.verdicts.end());
+  EXPECT_FALSE(safety->kept);
+  EXPECT_FALSE(safety->promised);
   EXPECT_LT(r.verify.min_obstacle_clearance, -2.0);
 }
 

@@ -1,12 +1,17 @@
 // `ftnav verify RUN_DIR` (apps/ftnav/cmd_verify.cpp, include/ftnav/verify.hpp) on a fresh
 // recorded run and on edited copies of it: exit 0 and PASS on the run as written; exit 3 when
 // trajectory.csv is edited to put two agents closer than d_c, or when one B value is changed;
+// exit 3 for a deleted, duplicated or reordered frame, a non-finite position (any controller),
+// a pair that passes through each other between two frames, an agent outside the workspace that
+// summary.json does not count, and a summary.json whose minimum is larger than the frames';
+// lbf-paper's head-on swap fails safety, its B increases and its divergence;
 // exit 2 with one line naming the file for a truncated or malformed trajectory.csv, and for a
 // directory without one.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli_test_util.hpp"
@@ -210,6 +215,137 @@ TEST_F(Verify, EditWithoutItsManifestIsRefused) {
   const CliResult r = dir_.ftnav("verify " + copy_with("unsealed", &text, false));
   expect_one_line_error_naming(r, "unsealed/trajectory.csv");
   EXPECT_NE(r.err.find("does not match run.json"), std::string::npos) << r.err;
+}
+
+// the rows of frame k (four agents per frame)
+std::vector<std::string> frame_rows(const std::vector<std::string>& csv, std::size_t k) {
+  return {csv.begin() + static_cast<long>(1 + 4 * k), csv.begin() + static_cast<long>(1 + 4 * k + 4)};
+}
+
+TEST_F(Verify, DeletedDuplicatedOrReorderedFrameFails) {
+  const std::size_t k = 5;
+  const std::string t_k = cells_of(csv_[1 + 4 * k])[0], t_next = cells_of(csv_[1 + 4 * (k + 1)])[0];
+  std::vector<std::string> deleted = csv_, duplicated = csv_, reordered = csv_;
+  deleted.erase(deleted.begin() + 1 + 4 * k, deleted.begin() + 1 + 4 * k + 4);
+  const auto rows = frame_rows(csv_, k), next = frame_rows(csv_, k + 1);
+  duplicated.insert(duplicated.begin() + 1 + 4 * k, rows.begin(), rows.end());
+  std::copy(next.begin(), next.end(), reordered.begin() + 1 + 4 * k);
+  std::copy(rows.begin(), rows.end(), reordered.begin() + 1 + 4 * (k + 1));
+  const std::string texts[] = {join(deleted), join(duplicated), join(reordered)};
+  const std::string names[] = {"deleted", "duplicated", "reordered"};
+  const std::string times[] = {t_next, t_k, t_k};  // the frame named: after the gap, the repeat, the earlier one
+  for (int c = 0; c < 3; ++c) {
+    const CliResult r = dir_.ftnav("verify " + copy_with(names[c], &texts[c]));
+    EXPECT_EQ(r.exit_code, 3) << names[c] << "\n" << r.out << r.err;
+    EXPECT_NE(r.out.find("FAIL  record"), std::string::npos) << names[c] << "\n" << r.out;
+    EXPECT_NE(r.out.find("t = " + times[c] + " s"), std::string::npos) << names[c] << "\n" << r.out;
+    EXPECT_NE(r.out.find("exit 3: broken: record"), std::string::npos) << names[c] << "\n" << r.out;
+  }
+  // the last frame removed: the run's final state (summary.json's t_final) is missing
+  std::vector<std::string> cut(csv_.begin(), csv_.end() - 4);
+  const std::string text = join(cut);
+  const CliResult r = dir_.ftnav("verify " + copy_with("lastgone", &text));
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("t_final"), std::string::npos) << r.out;
+}
+
+// an empty, NaN or inf position fails the record for every controller, orca's (no B) too
+TEST_F(Verify, NonFinitePositionFailsForEveryController) {
+  const CliResult run = dir_.ftnav("run crossing.json --quiet --threads 1 --record-every 20 --controller orca --out orca");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const std::vector<std::string> orca = lines_of(read_text(dir_.work() / "orca" / "trajectory.csv"));
+  for (const char* bad : {"", "nan", "inf"}) {
+    for (const bool is_orca : {true, false}) {
+      std::vector<std::string> csv = is_orca ? orca : csv_;
+      auto c = cells_of(csv[9]);
+      c[2] = bad;
+      csv[9] = join_cells(c);
+      const std::string text = join(csv), name = std::string(is_orca ? "o" : "l") + "x" + bad;
+      const fs::path to = dir_.work() / name;
+      fs::copy(dir_.work() / (is_orca ? "orca" : "run"), to, fs::copy_options::recursive);
+      write_text(to / "trajectory.csv", text);
+      write_manifest(to, {"scenario.json", "trajectory.csv", "distances.csv", "summary.json"});
+      const CliResult r = dir_.ftnav("verify " + name);
+      EXPECT_EQ(r.exit_code, 3) << name << "\n" << r.out << r.err;
+      EXPECT_NE(r.out.find("FAIL  record"), std::string::npos) << name << "\n" << r.out;
+      EXPECT_NE(r.out.find("position not a finite number"), std::string::npos) << name << "\n" << r.out;
+    }
+  }
+}
+
+// Agent 1 put 3 m to the left of agent 0 in frame k and 3 m to its right in frame k + 1: both
+// frames keep d_c, the straight line between them passes through agent 0.
+TEST_F(Verify, PairPassingThroughEachOtherBetweenFramesFails) {
+  std::vector<std::string> csv = csv_;
+  const std::size_t k = 1;  // early: the other agents are far
+  for (const std::size_t f : {k, k + 1}) {
+    auto c0 = cells_of(csv[1 + 4 * f]), c1 = cells_of(csv[2 + 4 * f]);
+    c1[2] = shortest(std::stod(c0[2]) + (f == k ? -3.0 : 3.0));
+    c1[3] = c0[3];
+    csv[2 + 4 * f] = join_cells(c1);
+  }
+  const std::string text = join(csv);
+  const CliResult r = dir_.ftnav("verify " + copy_with("through", &text));
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  distance: "), std::string::npos) << r.out;  // every frame keeps d_c
+  EXPECT_NE(r.out.find("FAIL  distance between recorded frames, straight-line motion (an approximation"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 frames below d_c"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("with a collision (below r_i + r_j)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL  safety"), std::string::npos) << r.out;
+}
+
+// an agent far outside the disk (R = 12): the workspace fails, and summary.json, which counted
+// no agent outside, understates it
+TEST_F(Verify, AgentOutsideTheWorkspaceThatTheSummaryMissedFails) {
+  std::vector<std::string> csv = csv_;
+  auto c = cells_of(csv[csv.size() - 1]);
+  c[2] = "40";
+  csv[csv.size() - 1] = join_cells(c);
+  const std::string text = join(csv);
+  const CliResult r = dir_.ftnav("verify " + copy_with("outside", &text));
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("FAIL  workspace: 1 agents outside"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("summary understates left_workspace"), std::string::npos) << r.out;
+}
+
+TEST_F(Verify, SummaryThatOverstatesTheMinimumDistanceFails) {
+  const fs::path to = dir_.work() / "sum";
+  fs::copy(dir_.work() / "run", to, fs::copy_options::recursive);
+  nlohmann::json sum = nlohmann::json::parse(read_text(to / "summary.json"));
+  sum["min_distance"] = sum["min_distance"].get<double>() + 1.0;
+  write_text(to / "summary.json", sum.dump(2) + "\n");
+  write_manifest(to, {"scenario.json", "trajectory.csv", "distances.csv", "summary.json"});
+  const CliResult r = dir_.ftnav("verify sum");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("FAIL  summary: summary understates how close agents came"), std::string::npos) << r.out;
+}
+
+// lbf-paper's head-on swap: the pair passes through each other between frames (every step
+// recorded), B increases (the paper promises none) and the speed diverges
+TEST_F(Verify, LbfPaperHeadOnSwapBreaksThePapersPromises) {
+  write_text(dir_.work() / "headon.json", R"({"name": "headon", "R": 20, "dt": 0.01, "t_end": 10,
+    "controller": "lbf-paper", "fence": false,
+    "agents": [{"start": [-6, 0], "goal": [6, 0]}, {"start": [6, 0], "goal": [-6, 0]}]})");
+  ASSERT_EQ(dir_.ftnav("run headon.json --quiet --threads 1 --out ho").exit_code, 0);
+  const CliResult r = dir_.ftnav("verify ho");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.out.find("FAIL  safety"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 m between recorded frames (straight-line motion)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL  barrier"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(a violation: the paper promises B decreasing)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("FAIL  divergence"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("exit 3: broken: safety, barrier, divergence"), std::string::npos) << r.out;
+}
+
+// every step recorded: lbf's B increases are judged (allowed across switches and relaxed steps)
+TEST_F(Verify, LbfEveryStepRecordedKeepsEveryPromise) {
+  ASSERT_EQ(dir_.ftnav("run crossing.json --quiet --threads 1 --out every").exit_code, 0);
+  const CliResult r = dir_.ftnav("verify every");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("PASS  barrier"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("every K = 1 steps"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("exit 0: every promise of lbf kept"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -1,22 +1,31 @@
 // ftnav verify RUN_DIR: an independent check of a recorded run (docs/outputs.md, "verify").
 //
-// From scenario.json and trajectory.csv alone (not from the simulation's own counters), frame
-// by frame:
-//   1. the nearest agent of every kinetic agent, by all-pairs search (a grid only beyond
+// From scenario.json and trajectory.csv (and summary.json only to compare with), frame by
+// frame:
+//   1. the time sequence: strictly increasing, every frame but the last at the next multiple of
+//      K dt (K = record_every, derived from the times) while every step was full, the last at
+//      summary.json's t_final; every recorded number (x, v, B) finite;
+//   2. the nearest agent of every kinetic agent, by all-pairs search (a grid only beyond
 //      4e6 pairs per frame), and B_i = ||x_i - tau_i||^2 / (d - d_c + 1/eps) recomputed and
 //      compared with the recorded B column (d_c: the pair's safety distance, d_c for agents of
 //      radius r: Scenario::safety_distance);
-//   2. the minimum distance over kinetic-kinetic and kinetic-static pairs, against d_c, and
-//      with agents of their own radii the least clearance (distance - safety distance);
-//   3. between consecutive frames k, k+1, for every agent not yet at its goal:
+//   3. the minimum distance over kinetic-kinetic and kinetic-static pairs, against d_c, in the
+//      frames and, between frames k and k+1, along straight-line motion: the closed form
+//      min over s in [0, 1] of ||p + s w||, p = x_i - x_j at k, w = the pair's relative
+//      displacement; collisions (below r_i + r_j) apart;
+//   4. the workspace (Scenario::in_workspace) and the speed between frames
+//      ||x_i(k+1) - x_i(k)|| / (t_{k+1} - t_k) against 10 R per second (divergence);
+//   5. between consecutive frames, for every agent not yet at its goal:
 //        increase  B_i(k+1) > B_i(k)  (relative to B_i(k), beyond 1e-12), and whether the
 //                  nearest agent changed in between (B is not differentiable at a switch);
 //        rate      rho = -(B_i(k+1) - B_i(k)) / (t_{k+1} - t_k) / (k1 ||g_i(k)||^(alpha+1)),
 //                  the measured decrease over the paper's finite-time rate (Lemma 2: rho = 1
-//                  in continuous time with simultaneous neighbour velocities).
-// Verification fails (exit 3) if a pair was closer than its safety distance or a recorded B disagrees
-// with the recomputed one; B increases and the rate are measurements, reported with the
-// worst cases (time, agent), to be read against what the controller promises.
+//                  in continuous time with simultaneous neighbour velocities);
+//   6. summary.json against what the frames show (its minimum distance, violations, collisions,
+//      left_workspace, diverged).
+// The checks are judged per promise (VerifyVerdict): the record and the summary are every
+// run's; safety, barrier, workspace and divergence only a controller's that makes them
+// (docs/outputs.md, the table of promises). Exit 3 if any promise made is broken.
 #pragma once
 
 #include <cstddef>
@@ -33,6 +42,15 @@ struct VerifyFinding {
   std::size_t other = 0;   ///< its nearest agent (kinetic < N <= static)
   double value = 0.0;      ///< what is reported (see the field it is in)
   bool switched = false;   ///< the nearest agent changed over the interval
+};
+
+/// One promise and whether the run kept it (docs/outputs.md, "ftnav verify").
+struct VerifyVerdict {
+  std::string promise;   ///< record, summary, safety, barrier, workspace, divergence
+  bool kept = true;
+  bool promised = true;  ///< the controller makes it; a broken promise it does not make is reported only
+  bool judged = true;    ///< false: the frames cannot decide it (printed "----", not in the exit code)
+  std::string detail;    ///< the numbers
 };
 
 struct VerifyReport {
@@ -61,10 +79,46 @@ struct VerifyReport {
   std::size_t increases_at_switch = 0;  ///< of those, across a nearest-agent switch
   std::vector<VerifyFinding> worst_increases;  ///< value = relative increase, largest first
 
+  // the time sequence and the numbers (every run's record)
+  std::int64_t record_every = 0;        ///< K derived from the frame times (0: not derivable)
+  bool full_steps = true;               ///< summary.json: every step was dt (dt_min == dt)
+  std::size_t time_problems = 0;        ///< frames out of sequence
+  std::string first_time_problem;       ///< the first of them, naming its time
+  std::size_t bad_numbers = 0;          ///< rows with a non-finite (or missing) x, v or B
+  std::string first_bad_number;         ///< the first of them: time, agent, column
+
+  // between frames, straight-line motion (closed form per pair)
+  std::size_t intervals_below = 0;      ///< frame intervals with a pair below its safety distance
+  std::size_t intervals_colliding = 0;  ///< of those, with a pair below r_i + r_j
+  std::size_t frames_colliding = 0;     ///< frames with a pair below r_i + r_j
+  double path_min_distance = 0.0;       ///< [m] min over intervals and pairs (<= min_distance)
+  VerifyFinding path_closest;           ///< t = the interval's start, value = the distance
+
+  // workspace and divergence
+  std::size_t outside_agents = 0;       ///< agents ever outside the workspace in a frame
+  std::size_t outside_rows = 0;         ///< agent-frames outside
+  VerifyFinding worst_outside;          ///< value = distance outside [m]
+  double speed_limit = 0.0;             ///< [m/s] 10 R per second
+  double max_frame_speed = 0.0;         ///< [m/s] max ||x_i(k+1) - x_i(k)|| / (t_{k+1} - t_k)
+  VerifyFinding fastest;                ///< value = that speed
+  std::size_t diverging = 0;            ///< agent-intervals above speed_limit, or a non-finite v
+
+  // summary.json (what it reports, to compare)
+  bool has_summary = false;
+  double sum_min_distance = 0.0, sum_t_final = 0.0;
+  long long sum_safety_violations = 0, sum_collisions = 0, sum_left_workspace = 0;
+  long long sum_barrier_relaxed = 0, sum_rate_relaxed = 0;
+  bool sum_diverged = false;
+  std::string sum_divergence_reason;
+  std::size_t increases_beyond_euler = 0;  ///< increases without a switch, relative > 1e-3
+
+  std::vector<VerifyVerdict> verdicts;  ///< one per promise, made by verify_run
+
   std::size_t rate_met = 0;             ///< intervals with rho >= 0.99
   double rate_median = 0.0;             ///< median rho (NaN if no interval)
   std::vector<VerifyFinding> worst_rate;       ///< value = rho, smallest first
 
+  /// Every promise the controller makes (and the record's) kept.
   bool passed() const;
 };
 
