@@ -677,6 +677,13 @@ void judge_barrier(VerifyReport& r) {
     judged = false;
     o << "; lbf allows them across a switch and where relaxed, which frames K = " << r.record_every
       << " steps apart cannot tell (record every step to decide)";
+  } else if (r.controller == "lbf" && r.obstacles) {
+    // against an obstacle the barrier neighbour is the nearest point of a part, which moves with
+    // the agent: "the same nearest agent" is not seen in the frames (measured: doorway-10,
+    // pillars-20, boxes-20 show more such increases than barrier_relaxed)
+    judged = false;
+    o << "; lbf allows them across a switch and where relaxed; with obstacles the barrier neighbour (a part's "
+         "nearest point) moves with the agent, so the frames cannot tell";
   } else if (r.controller == "lbf") {
     // lbf: allowed across a switch, and where relaxed: each increase beyond Euler's error needs
     // at least one relaxed agent-step in its interval
