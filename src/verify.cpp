@@ -404,47 +404,150 @@ void match_rows(const Frames& f, std::size_t k, std::vector<std::size_t>& prev) 
   }
 }
 
-// Over 80 lines: one pass over the frames that computes every check of the report together
-// (distances, B, its increases, the rate), so each frame is read once. The agents of a frame
-// are those the scenario's events leave at its time (AgentTable); across a frame where they
-// changed, B's increase and rate are not measured.
+// The neighbours of kinetic agent i in one frame (x: its rows): the nearest agent or static
+// agent (all pairs, or the frame's grid), the least clearance over every pair within reach
+// (agents of unequal radii: the pair of least clearance may be another than the nearest, within
+// the nearest's distance + spread), whether a pair is below r_i + r_j, and the barrier's
+// neighbour: the nearest agent, or an obstacle's nearest point where that leaves less clearance
+// (as in the simulation). Records the least obstacle clearance in r.
+template <int D>
+struct Neighbour {
+  std::size_t agent = 0;  // the nearest agent (< n) or static agent (n + j)
+  std::size_t index = 0;  // the barrier's neighbour: agent, or n + m + obstacle (the switch test)
+  double distance = std::numeric_limits<double>::infinity();  // [m] to the nearest agent
+  double clearance = std::numeric_limits<double>::infinity(); // [m] least, over agents and obstacles
+  bool collide = false;
+  Vec<D> x = Vec<D>::Zero();  // the barrier's neighbour point
+  double sd = 0.0;            // [m] its safety distance
+};
+
+template <int D, class Position>
+Neighbour<D> neighbour_of(const Scenario& s, const double* x, std::size_t i, bool brute, const UniformGrid& grid,
+                          Position position, double t, std::uint64_t id, VerifyReport& r) {
+  const std::size_t n = s.N(), m = s.M();
+  const Vec<D> x_i = row<D>(x, i);
+  Neighbour<D> nb;
+  if (brute) {
+    for (std::size_t j = 0; j < n + m; ++j) {
+      if (j == i) continue;
+      const double d = (x_i - position(x, j)).norm();
+      if (d < nb.distance) {
+        nb.distance = d;
+        nb.agent = j;
+      }
+    }
+  } else {
+    const Nearest q = grid.nearest(i);
+    nb.agent = q.index;
+    nb.distance = q.distance;
+  }
+  nb.index = nb.agent;
+  nb.collide = nb.distance < s.radius_of(i) + s.radius_of(nb.agent);
+  nb.clearance = nb.distance - s.safety_distance(i, nb.agent);
+  if (const double spread = s.radius_spread(); spread > 0.0) {
+    auto consider = [&](std::size_t j, double d) {
+      if (j == i) return;
+      nb.clearance = std::min(nb.clearance, d - s.safety_distance(i, j));
+      nb.collide |= d < s.radius_of(i) + s.radius_of(j);
+    };
+    if (brute) {
+      for (std::size_t j = 0; j < n + m; ++j) consider(j, (x_i - position(x, j)).norm());
+    } else {
+      grid.for_each_within(x_i.data(), nb.distance + spread, [&](std::size_t j, double d2) { consider(j, std::sqrt(d2)); });
+    }
+  }
+  nb.x = position(x, nb.agent);
+  nb.sd = s.safety_distance(i, nb.agent);
+  if (r.obstacles) {  // the nearest point of any obstacle (brute force, verify_world.hpp)
+    const verify_world::Nearest ob = verify_world::nearest_obstacle(s, x_i.data());
+    const double oc = ob.distance - s.obstacle_clearance(i);
+    if (oc < r.min_obstacle_clearance) {
+      r.min_obstacle_clearance = oc;
+      r.closest_obstacle = {t, id, ob.obstacle, ob.distance, false};
+    }
+    if (oc < nb.distance - nb.sd) {
+      nb.index = n + m + ob.obstacle;
+      nb.x = Vec<D>(row<D>(ob.point, 0));
+      nb.sd = s.obstacle_clearance(i);
+    }
+    nb.clearance = std::min(nb.clearance, oc);
+  }
+  return nb;
+}
+
+// B_i over one interval [t0, t0 + dt] of an agent not at its goal: an increase (relative,
+// beyond 1e-12; beyond Euler's second order 1e-3: a step that meets dB/dt <= 0 at its start may
+// still raise B by O(dt^2), measured about 1e-6) and the measured rate
+// rho = -(B1 - B0) / dt / (k1 ||g(t0)||^(alpha+1)). `at` names the interval (t0, agent, neighbour).
+void measure_barrier(const Params& p, double B0, double B1, double gnorm0, double dt, VerifyFinding at,
+                     std::size_t worst, std::vector<double>& rho_all, VerifyReport& r) {
+  ++r.intervals;
+  if (B1 > B0 * (1.0 + 1e-12)) {
+    ++r.increases;
+    r.increases_at_switch += at.switched;
+    r.increases_beyond_euler += !at.switched && B1 > B0 * (1.0 + 1e-3);
+    at.value = (B1 - B0) / B0;
+    keep_worst(r.worst_increases, at, worst, [](const VerifyFinding& a, const VerifyFinding& b) { return a.value > b.value; });
+  }
+  const double rate = p.k1 * std::pow(gnorm0, p.alpha + 1.0);
+  if (rate > 0.0 && dt > 0.0) {
+    at.value = -(B1 - B0) / dt / rate;
+    rho_all.push_back(at.value);
+    r.rate_met += at.value >= 0.99;
+    keep_worst(r.worst_rate, at, worst, [](const VerifyFinding& a, const VerifyFinding& b) { return a.value < b.value; });
+  }
+}
+
+// The recorded B of agent i (slot in frame k) against the recomputed one: the largest relative
+// mismatch is kept (the same infinity recorded as recomputed, x0 = 0 at the end of a diverged
+// run, agrees; NaN counts as the worst).
+void compare_barrier(double rec, double B, VerifyFinding at, VerifyReport& r) {
+  const double mis = rec == B ? 0.0 : std::abs(rec - B) / std::max(std::abs(B), 1e-300);
+  if (!(mis <= r.max_b_mismatch)) {
+    r.max_b_mismatch = std::isnan(mis) ? std::numeric_limits<double>::infinity() : mis;
+    at.value = rec;
+    r.worst_b_mismatch = at;
+  }
+}
+
+// The median of v (reordered; NaN if empty).
+double median(std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// One pass over the frames that computes every check of the report together (distances, B, its
+// increases, the rate, the intervals between frames), so each frame is read once. The agents of
+// a frame are those the scenario's events leave at its time (AgentTable); across a frame where
+// they changed, B's increase and rate are not measured.
 template <int D>
 void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport& r) {
   const std::size_t frames = f.t.size();
-  const Params& p = s0.params;
   AgentTable table(s0);
   const Scenario& s = table.s;
-  const bool world = verify_world::has_obstacles(s);
-  r.obstacles = world;
-  r.min_obstacle_clearance = std::numeric_limits<double>::infinity();
-  r.min_clearance = std::numeric_limits<double>::infinity();
-  std::vector<std::size_t> nearest, nearest_prev;
+  r.obstacles = verify_world::has_obstacles(s);
+  r.min_obstacle_clearance = r.min_clearance = r.min_distance = r.path_min_distance =
+      std::numeric_limits<double>::infinity();
+  std::vector<std::size_t> nearest, nearest_prev, prev_row;
   std::vector<double> B, B_prev, gnorm_prev, rho_all;
+  std::set<std::uint64_t> outside;
   UniformGrid grid;
-  r.min_distance = std::numeric_limits<double>::infinity();
   std::size_t n = s.N();
   auto position = [&](const double* x, std::size_t j) -> Vec<D> {
     return j < n ? Vec<D>(row<D>(x, j)) : Vec<D>(row<D>(s.static_position.data(), j - n));
   };
-  auto by_size = [](const VerifyFinding& a, const VerifyFinding& b) { return a.value > b.value; };
-  auto by_small = [](const VerifyFinding& a, const VerifyFinding& b) { return a.value < b.value; };
-
-  std::vector<std::size_t> prev_row;
-  std::set<std::uint64_t> outside;
-  r.path_min_distance = std::numeric_limits<double>::infinity();
   bool prev_finite = true;
   for (std::size_t k = 0; k < frames; ++k) {
-    bool changed = table.advance(f.t[k]) || k == 0 || !prev_finite;
-    const std::size_t m = s.M(), rows = f.first[k + 1] - f.first[k];
+    const bool changed = table.advance(f.t[k]) || k == 0 || !prev_finite;
+    const std::size_t rows = f.first[k + 1] - f.first[k];
     n = s.N();
     if (rows != n || !std::equal(table.id.begin(), table.id.end(), f.id.begin() + static_cast<long>(f.first[k])))
       throw InputError("trajectory.csv", "t = " + num(f.t[k]),
                        "the frame's agents (" + std::to_string(rows) + ") are not those the scenario and its events "
                        "leave at that time (" + std::to_string(n) + ")");
-    // agents of unequal radii: the pair of least clearance may be another than the nearest, and
-    // lies within the nearest's distance + spread (the largest radius less the smallest)
-    const double spread = s.radius_spread();
-    const bool brute = n * (n + m) <= 4'000'000;
+    const bool brute = n * (n + s.M()) <= 4'000'000;
     nearest.resize(n);
     B.resize(n);
     if (changed) {
@@ -463,99 +566,28 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
     if (!brute) grid.build(D, std::span<const double>(x, n * D), s.static_position);
     bool below = false, collide = false;
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec<D> x_i = row<D>(x, i);
-      double best = std::numeric_limits<double>::infinity();
-      std::size_t best_j = 0;
-      if (brute) {
-        for (std::size_t j = 0; j < n + m; ++j) {
-          if (j == i) continue;
-          const double d = (x_i - position(x, j)).norm();
-          if (d < best) {
-            best = d;
-            best_j = j;
-          }
-        }
-      } else {
-        const Nearest q = grid.nearest(i);
-        best_j = q.index;
-        best = q.distance;
+      const Neighbour<D> nb = neighbour_of<D>(s, x, i, brute, grid, position, f.t[k], table.id[i], r);
+      nearest[i] = nb.index;
+      collide |= nb.collide;
+      below |= nb.clearance < 0.0;
+      r.min_clearance = std::min(r.min_clearance, nb.clearance);
+      if (nb.distance < r.min_distance) {
+        r.min_distance = nb.distance;
+        r.closest = {f.t[k], table.id[i], named(nb.agent), nb.distance, false};
       }
-      nearest[i] = best_j;
-      collide |= best < s.radius_of(i) + s.radius_of(best_j);
-      double clearance = best - s.safety_distance(i, best_j);
-      if (spread > 0.0) {
-        auto consider = [&](std::size_t j, double d) {
-          if (j == i) return;
-          clearance = std::min(clearance, d - s.safety_distance(i, j));
-          collide |= d < s.radius_of(i) + s.radius_of(j);
-        };
-        if (brute) {
-          for (std::size_t j = 0; j < n + m; ++j) consider(j, (x_i - position(x, j)).norm());
-        } else {
-          grid.for_each_within(x_i.data(), best + spread, [&](std::size_t j, double d2) { consider(j, std::sqrt(d2)); });
-        }
-      }
-      // obstacles: the nearest point of any (brute force, verify_world.hpp); it is the barrier's
-      // neighbour where it leaves less clearance than the nearest agent (as in the simulation)
-      Vec<D> x_j = position(x, best_j);
-      double sd_j = s.safety_distance(i, best_j);
-      if (world) {
-        const verify_world::Nearest ob = verify_world::nearest_obstacle(s, x_i.data());
-        const double oc = ob.distance - s.obstacle_clearance(i);
-        if (oc < r.min_obstacle_clearance) {
-          r.min_obstacle_clearance = oc;
-          r.closest_obstacle = {f.t[k], table.id[i], ob.obstacle, ob.distance, false};
-        }
-        if (oc < best - sd_j) {
-          nearest[i] = n + m + ob.obstacle;  // for the switch test: an obstacle is a neighbour too
-          x_j = Vec<D>(row<D>(ob.point, 0));
-          sd_j = s.obstacle_clearance(i);
-        }
-        clearance = std::min(clearance, oc);
-      }
-      r.min_clearance = std::min(r.min_clearance, clearance);
-      if (best < r.min_distance) {
-        r.min_distance = best;
-        r.closest = {f.t[k], table.id[i], named(best_j), best, false};
-      }
-      below |= clearance < 0.0;
-      const BarrierTerms<D> b = barrier_terms<D>(x_i, row<D>(s.goal.data(), i), x_j, sd_j, p.eps);
+      const BarrierTerms<D> b = barrier_terms<D>(row<D>(x, i), row<D>(s.goal.data(), i), nb.x, nb.sd, s.params.eps);
       B[i] = b.B;
       // an agent with route points steers on B towards a target that changes between frames:
       // its B is not checked
       if (table.routed[i]) continue;
       if (r.has_barrier) {
-        const double rec = f.B[f.first[k] + i];
-        // the same infinity recorded as recomputed (x0 = 0 at the end of a diverged run) agrees
-        const double mis = rec == b.B ? 0.0 : std::abs(rec - b.B) / std::max(std::abs(b.B), 1e-300);
-        if (!(mis <= r.max_b_mismatch)) {  // NaN counts as the worst
-          r.max_b_mismatch = std::isnan(mis) ? std::numeric_limits<double>::infinity() : mis;
-          r.worst_b_mismatch = {f.t[k], table.id[i], named(best_j), rec, false};
-        }
-      }
-      if (!changed && r.has_barrier) {
-        const bool moving = (row<D>(&f.x[f.first[k - 1] * D], i) - row<D>(s.goal.data(), i)).norm() > p.goal_tolerance;
-        if (moving) {
-          ++r.intervals;
-          const bool switched = nearest[i] != nearest_prev[i];
-          const double dt = f.t[k] - f.t[k - 1];
-          if (B[i] > B_prev[i] * (1.0 + 1e-12)) {
-            ++r.increases;
-            r.increases_at_switch += switched;
-            // beyond Euler's second order: a step that meets dB/dt <= 0 at its start may still
-            // raise B by O(dt^2); 1e-3 relative is far above what was measured (1e-6)
-            r.increases_beyond_euler += !switched && B[i] > B_prev[i] * (1.0 + 1e-3);
-            keep_worst(r.worst_increases, {f.t[k - 1], table.id[i], named(nearest_prev[i]), (B[i] - B_prev[i]) / B_prev[i], switched},
-                       worst, by_size);
-          }
-          const double rate = p.k1 * std::pow(gnorm_prev[i], p.alpha + 1.0);
-          if (rate > 0.0 && dt > 0.0) {
-            const double rho = -(B[i] - B_prev[i]) / dt / rate;
-            rho_all.push_back(rho);
-            r.rate_met += rho >= 0.99;
-            keep_worst(r.worst_rate, {f.t[k - 1], table.id[i], named(nearest_prev[i]), rho, switched}, worst, by_small);
-          }
-        }
+        compare_barrier(f.B[f.first[k] + i], b.B, {f.t[k], table.id[i], named(nb.agent), 0.0, false}, r);
+        const bool moving = !changed && (row<D>(&f.x[f.first[k - 1] * D], i) - row<D>(s.goal.data(), i)).norm() >
+                                            s.params.goal_tolerance;
+        if (moving)
+          measure_barrier(s.params, B_prev[i], B[i], gnorm_prev[i], f.t[k] - f.t[k - 1],
+                          {f.t[k - 1], table.id[i], named(nearest_prev[i]), 0.0, nearest[i] != nearest_prev[i]},
+                          worst, rho_all, r);
       }
       gnorm_prev[i] = b.g.norm();
     }
@@ -568,13 +600,7 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
   }
   r.routed_agents = table.ever_routed;
   r.outside_agents = outside.size();
-  if (rho_all.empty()) {
-    r.rate_median = std::numeric_limits<double>::quiet_NaN();
-  } else {
-    auto mid = rho_all.begin() + static_cast<std::ptrdiff_t>(rho_all.size() / 2);
-    std::nth_element(rho_all.begin(), mid, rho_all.end());
-    r.rate_median = *mid;
-  }
+  r.rate_median = median(rho_all);
 }
 
 std::string who(const VerifyReport& r, const VerifyFinding& f) {
