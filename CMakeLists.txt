@@ -14,7 +14,7 @@ option(FTNAV_BUILD_TESTS "Build the tests" ON)
 option(FTNAV_BUILD_APPS "Build the ftnav command-line tool" ON)
 option(FTNAV_BUILD_BENCH "Build the Google Benchmark target ftnav_bench (bench/)" ON)
 option(FTNAV_BUILD_PYTHON "Build the Python module _ftnav (pybind11) and its tests" ON)
-option(FTNAV_BUILD_FUZZ "Build the libFuzzer target over the scenario reader (clang only; scripts/fuzz.sh)" OFF)
+option(FTNAV_BUILD_FUZZ "Build the libFuzzer targets over the scenario reader, --set and verify (clang only; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -1,20 +1,34 @@
-# libFuzzer target over the scenario reader: scripts/fuzz.sh builds and runs it
-# (docs/reliability.md). Needs clang: -fsanitize=fuzzer is a clang option.
+# libFuzzer targets (docs/reliability.md), built and run by scripts/fuzz.sh:
+#   scenario_fuzz  the scenario reader (a document, then --set settings)
+#   set_fuzz       the --set parser and its naming of overrides, on fixed base documents
+#   verify_fuzz    ftnav verify's reader and checks (scenario.json, summary.json, trajectory.csv)
+# Needs clang: -fsanitize=fuzzer is a clang option.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "FTNAV_BUILD_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14), "
                       "not ${CMAKE_CXX_COMPILER_ID}")
 endif()
 
-# Only the reader's own sources, compiled into the target (instrumented through
-# CMAKE_CXX_FLAGS, which scripts/fuzz.sh sets to -fsanitize=fuzzer-no-link,address,undefined):
-# a rebuild after a change elsewhere in the library is then a few files, and an execution does
-# not pay for code it never runs.
+# Only the sources each target runs, compiled into it (instrumented through CMAKE_CXX_FLAGS,
+# which scripts/fuzz.sh sets to -fsanitize=fuzzer-no-link,address,undefined): a rebuild after a
+# change elsewhere in the library is then a few files, and an execution does not pay for code
+# it never runs.
 set(FTNAV_READER_SOURCES scenario_io.cpp scenario_write.cpp error.cpp fence.cpp generators.cpp neighbors.cpp
                           world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp events_io.cpp memory.cpp)
+set(FTNAV_VERIFY_SOURCES verify.cpp verify_world.cpp run_dir.cpp sha256.cpp temp_files.cpp output.cpp)
 list(TRANSFORM FTNAV_READER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
-add_executable(scenario_fuzz scenario_fuzz.cpp ${FTNAV_READER_SOURCES})
-target_include_directories(scenario_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(scenario_fuzz PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)
-target_compile_features(scenario_fuzz PRIVATE cxx_std_20)
-target_compile_options(scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined -Wall -Wextra)
-target_link_options(scenario_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
+list(TRANSFORM FTNAV_VERIFY_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
+add_library(ftnav_fuzz_reader OBJECT ${FTNAV_READER_SOURCES})
+target_include_directories(ftnav_fuzz_reader PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(ftnav_fuzz_reader PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_compile_features(ftnav_fuzz_reader PUBLIC cxx_std_20)
+
+function(ftnav_fuzz_target name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE ftnav_fuzz_reader)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -Wall -Wextra)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
+
+ftnav_fuzz_target(scenario_fuzz)
+ftnav_fuzz_target(set_fuzz ${PROJECT_SOURCE_DIR}/src/resolve.cpp)
+ftnav_fuzz_target(verify_fuzz ${FTNAV_VERIFY_SOURCES})

@@ -151,4 +151,10 @@ json load_document(const std::string& name_or_path, std::string& source) {
                                                        : " (did you mean \"" + hint + "\"?)"));
 }
 
+// The one way in (scenario_io.hpp): the document of a file or built-in, resolved.
+Scenario resolve_scenario(const std::string& name_or_path, const Overrides& overrides) {
+  std::string source;
+  return resolve_document(load_document(name_or_path, source), source, overrides);
+}
+
 }  // namespace ftnav

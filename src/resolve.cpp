@@ -1,9 +1,8 @@
-// resolve_scenario (scenario_io.hpp): the one way in, a document (file or built-in) with the
-// overrides applied, read once. Apart from scenario_io.cpp so that the reader alone (the fuzz
-// target) needs no built-ins.
+// resolve_document (scenario_io.hpp): a scenario document with the overrides applied, read
+// once; resolve_scenario (builtin.cpp) loads the document from a file or a built-in first.
+// Apart from both so that the fuzz targets (fuzz/) need no built-ins.
 #include <vector>
 
-#include "ftnav/builtin.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/scenario_io.hpp"
 
@@ -11,9 +10,7 @@ namespace ftnav {
 
 using nlohmann::json;
 
-Scenario resolve_scenario(const std::string& name_or_path, const Overrides& o) {
-  std::string source;
-  json doc = load_document(name_or_path, source);
+Scenario resolve_document(json doc, const std::string& source, const Overrides& o) {
   // where each overridden field's value came from: (field path, source, field) for errors
   struct Origin {
     std::string path, source, field;

@@ -349,7 +349,7 @@ json parse_json(const std::string& text, const std::string& source) {
 std::string apply_setting(json& doc, const std::string& setting) {
   const auto eq = setting.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw InputError("--set", setting, "expected KEY=VALUE");
+    throw InputError("--set", "", "expected KEY=VALUE, got \"" + setting + "\"");
   const std::string key = setting.substr(0, eq), text = setting.substr(eq + 1);
   try {
     (void)json(setting).dump();  // JSON text is UTF-8: else scenario.json could not be written

@@ -53,10 +53,7 @@ double parse_number(std::string_view cell, const std::string& source, std::size_
   return v;
 }
 
-Frames read_trajectory(const fs::path& path, int dim, bool& has_barrier) {
-  const std::string source = path.string();
-  std::ifstream in(path);
-  if (!in) throw InputError(source, "", "cannot read (the run recorded no trajectory: --record-every 0?)");
+Frames read_trajectory(std::istream& in, const std::string& source, int dim, bool& has_barrier) {
   std::string line;
   std::getline(in, line);
   const std::string expect = dim == 2 ? "t,agent,x,y,vx,vy,B" : "t,agent,x,y,z,vx,vy,vz,B";
@@ -768,10 +765,10 @@ long long counter(const nlohmann::json& sum, const char* name) {
 
 // What summary.json reports, to compare with the frames (null numbers: +infinity, "did not
 // happen"), and what the time sequence needs (StepFacts).
-StepFacts read_summary(const fs::path& path, VerifyReport& r) {
+StepFacts read_summary(const std::string& text, const std::string& source, VerifyReport& r) {
   StepFacts facts;
-  if (!fs::exists(path)) return facts;
-  const nlohmann::json sum = parse_json(read_file(path), path.string());
+  const nlohmann::json sum = parse_json(text, source);
+  if (!sum.is_object()) throw InputError(source, "", "expected an object");
   auto number = [&](const char* name, double fallback) {
     return sum.contains(name) && sum[name].is_number() ? sum[name].get<double>() : fallback;
   };
@@ -795,15 +792,14 @@ StepFacts read_summary(const fs::path& path, VerifyReport& r) {
 }
 }  // namespace
 
-VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
-  check_run_directory(dir);
-  const fs::path scenario_path = dir / "scenario.json";
-  const Scenario s = scenario_from_json(parse_json(read_file(scenario_path), scenario_path.string()),
-                                        scenario_path.string());
+VerifyReport verify_recorded(const std::string& scenario_json, std::istream& trajectory_csv,
+                             const std::optional<std::string>& summary_json, std::size_t worst,
+                             const RunSources& names) {
+  const Scenario s = scenario_from_json(parse_json(scenario_json, names.scenario), names.scenario);
   VerifyReport r;
   r.scenario = s.name;
   r.controller = s.controller;
-  const StepFacts facts = read_summary(dir / "summary.json", r);
+  const StepFacts facts = summary_json ? read_summary(*summary_json, names.summary, r) : StepFacts{};
   // every id that exists at some time: the scenario's agents and those its events add
   r.agents = s.N() + static_cast<std::size_t>(std::count_if(s.events.begin(), s.events.end(),
                                                             [](const Event& e) { return e.kind == Event::Kind::add; }));
@@ -813,12 +809,24 @@ VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
   r.k1 = s.params.k1;
   r.alpha = s.params.alpha;
   r.speed_limit = 10.0 * s.R;  // [m/s] ten workspace radii per second
-  const Frames f = read_trajectory(dir / "trajectory.csv", s.dimension, r.has_barrier);
+  const Frames f = read_trajectory(trajectory_csv, names.trajectory, s.dimension, r.has_barrier);
   r.frames = f.t.size();
   check_times(f, s.params.dt, facts, r);
   with_dimension(s.dimension, [&](auto d) { check<decltype(d)::value>(s, f, worst, r); });
   judge(r);
   return r;
+}
+
+VerifyReport verify_run(const fs::path& dir, std::size_t worst) {
+  check_run_directory(dir);
+  const RunSources names{(dir / "scenario.json").string(), (dir / "trajectory.csv").string(),
+                         (dir / "summary.json").string()};
+  std::optional<std::string> summary;
+  if (fs::exists(names.summary)) summary = read_file(names.summary);
+  std::ifstream trajectory(names.trajectory);
+  if (!trajectory)
+    throw InputError(names.trajectory, "", "cannot read (the run recorded no trajectory: --record-every 0?)");
+  return verify_recorded(read_file(names.scenario), trajectory, summary, worst, names);
 }
 
 namespace {

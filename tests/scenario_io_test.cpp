@@ -380,8 +380,9 @@ TEST(ApplySetting, MalformedSettingsAreInputErrors) {
       return std::string(e.what());
     }
   };
-  EXPECT_EQ(error_of("k1"), "--set: k1: expected KEY=VALUE");
-  EXPECT_EQ(error_of("=5"), "--set: =5: expected KEY=VALUE");
+  EXPECT_EQ(error_of("k1"), "--set: expected KEY=VALUE, got \"k1\"");
+  EXPECT_EQ(error_of(""), "--set: expected KEY=VALUE, got \"\"");
+  EXPECT_EQ(error_of("=5"), "--set: expected KEY=VALUE, got \"=5\"");
   EXPECT_EQ(error_of("k1=1e999"), "--set: k1: 1e999 is not a finite number");
   EXPECT_EQ(error_of("R.x=1"), "--set: R.x: \"R\" is not an object in the scenario");
   // an array's elements: said so, not "give either agents or generator" (issue 16, item 9)

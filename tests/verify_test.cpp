@@ -15,7 +15,9 @@
 #include <sstream>
 
 #include "cli_test_util.hpp"
+#include "ftnav/error.hpp"
 #include "ftnav/run_dir.hpp"
+#include "ftnav/verify.hpp"
 
 namespace ftnav::test {
 namespace {
@@ -346,6 +348,30 @@ TEST_F(Verify, LbfEveryStepRecordedKeepsEveryPromise) {
   EXPECT_NE(r.out.find("PASS  barrier"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("every K = 1 steps"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("exit 0: every promise of lbf kept"), std::string::npos) << r.out;
+}
+
+// verify_recorded (the files' contents, no directory) reports what verify_run does on the
+// directory; without summary.json the summary promise fails (a finished run writes one), the
+// others stand.
+TEST_F(Verify, RecordedTextsReportAsTheDirectory) {
+  const fs::path run = dir_.work() / "run";
+  const std::string scenario = read_text(run / "scenario.json"), summary = read_text(run / "summary.json");
+  std::istringstream csv(read_text(run / "trajectory.csv"));
+  const VerifyReport texts = verify_recorded(scenario, csv, summary);
+  EXPECT_EQ(format_report(texts), format_report(verify_run(run)));
+  EXPECT_TRUE(texts.passed());
+  std::istringstream again(read_text(run / "trajectory.csv"));
+  const VerifyReport alone = verify_recorded(scenario, again, std::nullopt);
+  EXPECT_FALSE(alone.has_summary);
+  for (const VerifyVerdict& v : alone.verdicts)
+    EXPECT_EQ(v.kept || !v.judged, v.promise != "summary") << v.promise << ": " << v.detail;
+  std::istringstream cut(join(lines_of(read_text(run / "trajectory.csv"))).substr(0, 200) + "1");
+  try {
+    verify_recorded(scenario, cut, summary, 5, {"s.json", "t.csv", "u.json"});
+    ADD_FAILURE() << "a cut trajectory passed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "t.csv") << e.what();
+  }
 }
 
 }  // namespace

@@ -51,6 +51,9 @@ struct Overrides {
 /// "--set: k1: ..."), any other the document. Throws InputError / IoError.
 Scenario resolve_scenario(const std::string& name_or_path, const Overrides& overrides = {});
 
+/// resolve_scenario's work on a document already read (`source` names it in messages).
+Scenario resolve_document(nlohmann::json doc, const std::string& source, const Overrides& overrides = {});
+
 /// The fence of paper section II: M static agents of radius `radius` evenly spread on the
 /// circle (2D) or sphere (3D) of radius R. M = count if count >= 0, else the smallest M for
 /// which neighbouring fence agents leave a gap below d_c. Returns (M x dim) positions.

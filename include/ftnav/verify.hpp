@@ -31,6 +31,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -128,6 +130,18 @@ struct VerifyReport {
 /// left by an earlier run is refused. Throws InputError for missing, mismatched or malformed
 /// files.
 VerifyReport verify_run(const std::filesystem::path& dir, std::size_t worst = 5);
+
+/// The names of a run's files in messages.
+struct RunSources {
+  std::string scenario = "scenario.json", trajectory = "trajectory.csv", summary = "summary.json";
+};
+
+/// verify_run's checks on a run given as its files' contents, without a directory or its
+/// manifest (tests; the fuzz target fuzz/verify_fuzz.cpp): scenario.json's text, trajectory.csv
+/// read from a stream, summary.json's text (nullopt: none; the summary promise then fails).
+VerifyReport verify_recorded(const std::string& scenario_json, std::istream& trajectory_csv,
+                             const std::optional<std::string>& summary_json, std::size_t worst = 5,
+                             const RunSources& names = {});
 
 /// The report as text: one line per check, then the worst cases.
 std::string format_report(const VerifyReport& r);
