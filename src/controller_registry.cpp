@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
@@ -194,7 +195,10 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Scena
     return c.make(scenario, reader);
   }
   const std::string hint = nearest_name(name, names);
-  throw InputError(source, "controller",
+  std::string from = source, field = "controller";  // a controller --set gave is named as --set gave it
+  for (const auto& [f, origin] : scenario.overridden)
+    if (f == "controller" && source == scenario.source) std::tie(from, field) = origin;
+  throw InputError(from, field,
                    "unknown controller \"" + name + "\"" +
                        (hint.empty() ? " (known: " + quoted_list(names) + ")"
                                      : " (did you mean \"" + hint + "\"?)"));

@@ -44,6 +44,11 @@ std::size_t run_memory_estimate(std::size_t n, std::size_t m, int dimension) {
   return n * kinetic + m * fixed;
 }
 
+std::size_t address_space_in_use() {
+  const std::size_t used = proc_field("/proc/self/status", "VmSize");
+  return used == std::numeric_limits<std::size_t>::max() ? 0 : used;
+}
+
 void set_memory_limit(std::size_t bytes) {
   rlimit lim{};
   getrlimit(RLIMIT_AS, &lim);

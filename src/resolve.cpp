@@ -45,6 +45,10 @@ Scenario resolve_document(json doc, const std::string& source, const Overrides& 
       const bool inside = f.size() > it->path.size() && f.compare(0, it->path.size(), it->path) == 0 &&
                           (f[it->path.size()] == '.' || f[it->path.size()] == '[');
       if (f == it->path || inside) throw InputError(it->source, it->field + f.substr(it->path.size()), e.problem());
+      // the setting made or changed a part of the field at fault ("generator.count=8" beside agents)
+      const bool part = it->path.size() > f.size() && !f.empty() && it->path.compare(0, f.size(), f) == 0 &&
+                        it->path[f.size()] == '.';
+      if (part) throw InputError(it->source, f, e.problem());
     }
     throw;
   }

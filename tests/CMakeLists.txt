@@ -38,4 +38,13 @@ find_program(FTNAV_GOLDEN_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(FTNAV_GOLDEN_PYTHON AND TARGET ftnav)
   add_test(NAME golden COMMAND ${FTNAV_GOLDEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.py $<TARGET_FILE:ftnav>)
   set_tests_properties(golden PROPERTIES TIMEOUT 300)
+  # the hostile sweep (tests/hostile/hostile.py, docs/reliability.md): every class of bad input
+  # and situation tried, each case against its promise; no ulimit -v under the sanitizers (their
+  # shadow memory is address space)
+  set(_hostile_args $<TARGET_FILE:ftnav>)
+  if(CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    list(APPEND _hostile_args --no-limits)
+  endif()
+  add_test(NAME hostile_sweep COMMAND ${FTNAV_GOLDEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py ${_hostile_args})
+  set_tests_properties(hostile_sweep PROPERTIES TIMEOUT 600)
 endif()

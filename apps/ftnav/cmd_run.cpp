@@ -110,7 +110,18 @@ void run(const RunArgs& a) {
   if (a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
   if (a.threads < 0 || a.threads > kMaxThreads)
     throw InputError("command line", "--threads", "must be in [1, " + std::to_string(kMaxThreads) + "] (0: all cores)");
-  if (a.max_memory > 0) set_memory_limit(a.max_memory);
+  if (a.max_memory > 0) {
+    // below what the tool maps already (its libraries, OpenMP's threads) and room to read the
+    // scenario, every allocation would fail: refused, not left to end in "out of memory"
+    constexpr std::size_t kRoom = std::size_t{32} << 20;  // [B] to read and check a scenario
+    const std::size_t floor = address_space_in_use() + kRoom;
+    if (a.max_memory < floor)
+      throw InputError("command line", "--max-memory",
+                       "must be at least " + std::to_string(floor >> 20) + " MiB (the tool maps " +
+                           std::to_string(address_space_in_use() >> 20) + " MiB before it reads the scenario), got " +
+                           std::to_string(a.max_memory) + " bytes");
+    set_memory_limit(a.max_memory);
+  }
   if (a.format != "csv" && a.format != "npy")
     throw InputError("command line", "--format", "\"" + a.format + "\" is not one of \"csv\", \"npy\"");
   Scenario scenario = resolve_scenario(a.scenario, a.overrides);

@@ -1,8 +1,11 @@
 // ftnav: finite-time motion planning of multi-agent systems with collision avoidance.
 // Exit codes: 0 the command ran (a run that does not arrive is a result), 2 bad input,
 // 1 an I/O error, 3 `ftnav verify` found a violation.
+#include <algorithm>
 #include <iostream>
 #include <new>
+#include <string>
+#include <vector>
 
 #include "commands.hpp"
 #include "ftnav/error.hpp"
@@ -20,6 +23,14 @@ int main(int argc, char** argv) {
   ftnav::cli::add_verify_command(app);
   ftnav::cli::add_plot_commands(app);
   try {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) names.push_back(sub->get_name());
+    if (argc > 1 && argv[1][0] != '-' && std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      // CLI11 says only "A subcommand is required": name the word and the nearest command
+      const std::string hint = ftnav::nearest_name(argv[1], names);
+      throw ftnav::InputError("command line", argv[1], "not a command" + (hint.empty() ? std::string(" (ftnav --help)")
+                                                                                     : " (did you mean \"" + hint + "\"?)"));
+    }
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

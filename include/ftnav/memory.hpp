@@ -18,6 +18,10 @@ std::size_t memory_available();
 /// scenario.json and summary.json: 1000 B per kinetic agent in 2D, 1300 in 3D, 300 per static.
 std::size_t run_memory_estimate(std::size_t n, std::size_t m, int dimension);
 
+/// The address space this process maps now [bytes] (/proc/self/status VmSize; 0 if unknown):
+/// its code, libraries and heap, which an address-space limit counts too.
+std::size_t address_space_in_use();
+
 /// Sets the address-space limit of this process (`--max-memory`) [bytes]; later allocations
 /// beyond it fail (std::bad_alloc: exit 1) and memory_available() sees it.
 void set_memory_limit(std::size_t bytes);
