@@ -6,9 +6,9 @@ and the comparison is the median over rounds of each binary's agent-steps per se
 `ftnav bench` call itself the median of its repeats). A ratio below 1 is the second binary
 slower.
 
-    scripts/perf-compare.py BEFORE_EXE AFTER_EXE [--rounds 5] [--threads 1] [--quick]
+    scripts/perf-compare.py BEFORE_EXE AFTER_EXE [--rounds 5] [--threads 1] [--quick] [--cases LABEL ...]
 
---quick leaves out the 10^6-agent case. Prints a Markdown table, one row per case.
+--quick leaves out the 10^6-agent case; --cases runs only the named ones ("lbf random 1e4"). Prints a Markdown table, one row per case.
 """
 
 import argparse
@@ -49,8 +49,9 @@ def main():
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--threads", default="1")
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--cases", nargs="*", help="only the cases whose label is one of these")
     a = ap.parse_args()
-    cases = [c for c in CASES if not (a.quick and "1e6" in c[0])]
+    cases = [c for c in CASES if not (a.quick and "1e6" in c[0]) and (not a.cases or c[0] in a.cases)]
     speeds = {label: ([], []) for label, _ in cases}
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "b.csv")

@@ -70,11 +70,71 @@ void count_within_step(const Scenario& s, const State& st, const Workspace::Impl
   if (m2 < contact * contact) ++part.in_contact;
 }
 
-// ||x_{k+1} - x_k|| of agent i after a step that was not certified (ws.within_step) [m]
-double step_length(const State& st, const Workspace::Impl& ws, std::size_t i, std::size_t dim) {
-  double l2 = 0.0;
-  for (std::size_t k = 0; k < dim; ++k) l2 += (st.x[i * dim + k] - ws.x_new[i * dim + k]) * (st.x[i * dim + k] - ws.x_new[i * dim + k]);
-  return std::sqrt(l2);
+// After a step that was not certified (ws.within_step): every agent's step length
+// L_i = ||x_{k+1} - x_k|| [m] into ws.step_length, and the "fast" ones, L_i > tau, ascending,
+// into ws.fast. tau is at least half the largest safety distance (kFastShare) and at least the
+// step length of all but the kFastBrute longest, so that at most kFastBrute agents are fast
+// (their pairs with each other are taken one by one). Returns tau [m].
+constexpr double kFastShare = 0.5;
+constexpr std::size_t kFastBrute = 1024;
+double step_lengths(const Scenario& s, const State& st, Workspace::Impl& ws, double floor) {
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  ws.step_length.resize(n);
+  parallel_for(n, [&](std::size_t i) {
+    double l2 = 0.0;
+    for (std::size_t k = 0; k < dim; ++k)
+      l2 += (st.x[i * dim + k] - ws.x_new[i * dim + k]) * (st.x[i * dim + k] - ws.x_new[i * dim + k]);
+    ws.step_length[i] = std::sqrt(l2);
+  });
+  double tau = floor;
+  if (n > kFastBrute) {
+    ws.length_order.assign(ws.step_length.begin(), ws.step_length.end());
+    const auto kth = ws.length_order.begin() + static_cast<std::ptrdiff_t>(n - kFastBrute - 1);
+    std::nth_element(ws.length_order.begin(), kth, ws.length_order.end());
+    tau = std::max(tau, *kth);
+  }
+  ws.fast.clear();
+  for (std::size_t i = 0; i < n; ++i)
+    if (ws.step_length[i] > tau) ws.fast.push_back(i);
+  return tau;
+}
+
+// Whether agent i counts its pair with j within the step: the one that moved farther (ties: the
+// lower index); a static agent never moves, so i counts it.
+bool owns(const Workspace::Impl& ws, std::size_t n, std::size_t i, std::size_t j) {
+  if (j >= n) return true;
+  const double L_i = ws.step_length[i], L_j = ws.step_length[j];
+  return L_i > L_j || (L_i == L_j && i < j);
+}
+
+// The pairs of a fast agent i (L_i > tau) within the step, without searching a disk of its
+// step's size. A pair that came within its safety distance sd at some s in [0, 1] has
+// x_j(k+1) within sd + L_j of x_i(s), a point of i's segment. With j slow (L_j <= tau, or
+// static) that is within r = reach + tau of the segment: samples of the segment every h <= r
+// cover it with radius sqrt(r^2 + h^2 / 4). Fast agents j (at most kFastBrute) are taken pair
+// by pair. Calls f(j) once for every candidate j; the caller tests the pair exactly.
+template <class F>
+void fast_candidates(const Scenario& s, const State& st, const Workspace::Impl& ws, std::size_t i, double reach, double tau,
+                     F&& f) {
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  thread_local std::vector<std::size_t> found;
+  found.clear();
+  const double L = ws.step_length[i], r = reach + tau;
+  const auto K = static_cast<std::size_t>(std::ceil(L / r));
+  const double h = L / static_cast<double>(K), radius = std::sqrt(r * r + 0.25 * h * h);
+  double p[3];
+  for (std::size_t k = 0; k <= K; ++k) {
+    const double a = static_cast<double>(k) / static_cast<double>(K);
+    for (std::size_t c = 0; c < dim; ++c) p[c] = ws.x_new[i * dim + c] + a * (st.x[i * dim + c] - ws.x_new[i * dim + c]);
+    ws.grid.for_each_within(p, radius, [&](std::size_t j, double) {
+      if (j != i && (j >= n || ws.step_length[j] <= tau)) found.push_back(j);
+    });
+  }
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  for (const std::size_t j : found) f(j);
+  for (const std::size_t j : ws.fast)
+    if (j != i) f(j);
 }
 
 // the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
@@ -84,6 +144,8 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   const Params& p = s.params;
   const double excess = model.largest_excess(), spread = model.radius_spread();
+  // [m] a step longer than this is "fast" (step_lengths)
+  const double tau = ws.within_step ? step_lengths(s, st, ws, kFastShare * (p.d_c + excess)) : 0.0;
   const PairTally pairs = reduce_blocks(
       n, PairTally{},
       [&](std::size_t begin, std::size_t end, PairTally& part) {
@@ -99,13 +161,8 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
               if (j != i) part.min_clearance = std::min(part.min_clearance, std::sqrt(d2) - s.safety_distance(i, j));
             });
           const double reach = p.d_c + (s.radius_of(i) - p.r) + excess;  // the largest safety distance of i
-          // a step that was not certified: pairs that came within their safety distance during
-          // it are within it + L_i + L_j at its end, so within reach + 2 L_i of the one of them
-          // that moved farther, which counts the pair (one fast agent widens only its own search)
-          const double L_i = ws.within_step ? step_length(st, ws, i, dim) : 0.0;
-          if (!(d < reach + 2.0 * L_i)) continue;
-          ws.grid.for_each_within(&st.x[i * dim], reach + 2.0 * L_i, [&](std::size_t j, double d2) {
-            if (j == i) return;
+          // the pair (i, j) at x_{k+1} and, after a step that was not certified, within it
+          auto pair = [&](std::size_t j, double d2) {
             const double sd = s.safety_distance(i, j), contact = s.radius_of(i) + s.radius_of(j);
             if (d2 < sd * sd) {  // too close at x_{k+1}: each kinetic pair once, from the lower index
               if (j < n && j < i) return;
@@ -113,12 +170,25 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
               if (d2 < contact * contact) ++part.in_contact;
               return;
             }
-            if (!ws.within_step) return;
-            if (j < n) {
-              const double L_j = step_length(st, ws, j, dim);
-              if (L_j > L_i || (L_j == L_i && j < i)) return;  // the pair is the other's
-            }
-            count_within_step(s, st, ws, i, j, sd, contact, part);
+            if (ws.within_step && owns(ws, n, i, j)) count_within_step(s, st, ws, i, j, sd, contact, part);
+          };
+          // a pair that came within its safety distance during the step is within it + L_i + L_j
+          // at its end, so within reach + 2 L_i of the one that moved farther, which counts it
+          const double L_i = ws.within_step ? ws.step_length[i] : 0.0;
+          if (!(d < reach + 2.0 * L_i)) continue;
+          if (L_i > tau) {
+            // a fast agent: the candidates along its segment (fast_candidates); the pairs too
+            // close at x_{k+1} among them, as every agent's are within reach of it
+            fast_candidates(s, st, ws, i, reach, tau, [&](std::size_t j) {
+              const double* xj = j < n ? &st.x[j * dim] : &s.static_position[(j - n) * dim];
+              double d2 = 0.0;
+              for (std::size_t k = 0; k < dim; ++k) d2 += (st.x[i * dim + k] - xj[k]) * (st.x[i * dim + k] - xj[k]);
+              pair(j, d2);
+            });
+            continue;
+          }
+          ws.grid.for_each_within(&st.x[i * dim], reach + 2.0 * L_i, [&](std::size_t j, double d2) {
+            if (j != i) pair(j, d2);
           });
         }
       },

@@ -53,6 +53,9 @@ struct Workspace::Impl {
   /// metrics count pairs that came too close within the step, not only at its ends (certified
   /// steps keep every pair clear).
   bool within_step = false;
+  std::vector<double> step_length;     ///< (N) ||x_{k+1} - x_k|| [m] while within_step
+  std::vector<std::size_t> fast;       ///< agents whose step is longer than the metrics' tau, ascending
+  std::vector<double> length_order;    ///< scratch: step lengths partly ordered (tau)
 };
 
 /// The grid of the agents at x: the static agents' layer is sorted at the first call (they
