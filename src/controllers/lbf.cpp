@@ -23,12 +23,9 @@
 // Neighbour velocities are the simultaneous ones (docs/theory.md, Fact 6): a mutual nearest
 // pair is one projection in (v_i, v_j) with both agents' rows and one clearance row, and every
 // other agent is solved after the agent it looks at (solvers/neighbor_order.hpp), level by level
-// of that order over the threads (solvers/task_levels.hpp). With a speed limit (the agent's own,
-// else v_max) the nominal is the law saturated at it, speed min(v_max, k1 ||e||^alpha), and the
-// limit joins each level's rows (project_within_speed): a level whose rows cannot hold within it
-// gives way to the next. Deadlocks (no progress over a window) get a detour: a tangential push
-// around the nearest agent with a fixed rotational sense, starting at level 2, with the
-// clearance still hard.
+// of that order over the threads (solvers/task_levels.hpp). Optional speed limit v_max (the hard
+// rows kept). Deadlocks (no progress over a window) get a detour: a tangential push around the
+// nearest agent with a fixed rotational sense, starting at level 2, with the clearance still hard.
 #include <cmath>
 
 #include "solvers/clearance_rows.hpp"
