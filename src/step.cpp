@@ -170,10 +170,7 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
               if (d2 < contact * contact) ++part.in_contact;
               return;
             }
-            if (!ws.within_step || !owns(ws, n, i, j)) return;
-            // farther than sd + L_i + L_j at the end: never within sd during the step
-            const double reach_ij = sd + ws.step_length[i] + (j < n ? ws.step_length[j] : 0.0);
-            if (d2 < reach_ij * reach_ij) count_within_step(s, st, ws, i, j, sd, contact, part);
+            if (ws.within_step && owns(ws, n, i, j)) count_within_step(s, st, ws, i, j, sd, contact, part);
           };
           // a pair that came within its safety distance during the step is within it + L_i + L_j
           // at its end, so within reach + 2 L_i of the one that moved farther, which counts it

@@ -162,30 +162,14 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       r.v_nom = in.nominal.empty() ? Vec<D>::Zero() : Vec<D>(row<D>(in.nominal.data(), i));
       return r;
     }
-    // with a speed limit the nominal is the law saturated at it: speed min(v_max, k1 ||e||^alpha)
-    const double limit = s.speed_limit(i, o_.v_max);
-    if (const double speed = r.v_nom.norm(); limit > 0.0 && speed > limit) r.v_nom *= limit / speed;
     if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
-      const Vec<D> turn = left_of<D>(r.b.u), side = j == BarrierNeighbor::kObstacle ? along_obstacle<D>(r.b, turn) : turn;
-      if (limit > 0.0) {
-        // with a limit: a push of kDetourPush v_max along the side, which the speed rows bring
-        // back within the limit (the projection keeps most of the push: the detour turns the
-        // nominal by about atan(kDetourPush))
-        r.v_nom += kDetourPush * limit * side;
-      } else {
-        // the speed the attractive part alone would command, around the neighbour
-        r.v_nom += p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha) * side;
-      }
+      // the speed the attractive part alone would command, around the neighbour
+      const double speed = p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
+      const Vec<D> turn = left_of<D>(r.b.u);
+      r.v_nom += speed * (j == BarrierNeighbor::kObstacle ? along_obstacle<D>(r.b, turn) : turn);
     }
     return r;
   }
-
-  // A detour under a speed limit pushes sideways at kDetourPush v_max before the limit: measured
-  // on the matched suite at 5 m/s (30 random-20 seeds, circles, 3 dense-200 seeds), a push of 1
-  // v_max left circle-64 jammed (6 of 64 arrived), 3 and 10 arrived in 52.8 and 51.9 s, every
-  // case arrived; the same turn at the nominal's own speed (no push beyond the limit) arrived
-  // in 1 of 3 dense-200 seeds.
-  static constexpr double kDetourPush = 3.0;
 
   // The detour's direction round an obstacle (i's barrier neighbour is an obstacle point):
   // along its surface on the side towards the target. left_of(u) alone may turn away from it
@@ -296,20 +280,15 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         b(m - 1) = level == 0 ? -r.rate - hv : -hv;
       }
       const double bound = 2.0 * (r.v_nom.norm() + v_j.norm());
-      // the speed limit joins the level's rows (project_within_speed); a level whose rows cannot
-      // hold within it gives way, but for the clearance levels, where the limit wins
-      const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
-      bool ok = project_onto_polyhedron(w0, A, b, w), slowed = false, held = true;
-      if (ok && limit[0] > 0.0 && w.norm() > limit[0]) {
-        slowed = true;
-        held = project_within_speed(w0, A, b, w, D, limit);
-      }
-      ok = ok && (held || level >= 2) && (level > 0 || !retreats<D>(w, r.b.e)) && (level >= 2 || w.norm() <= bound);
+      const bool ok = project_onto_polyhedron(w0, A, b, w) && (level > 0 || !retreats<D>(w, r.b.e)) &&
+                      (level >= 2 || w.norm() <= bound);
       if (ok || level == 3) {
         if (!ok) w.setZero();  // cannot happen (0 is feasible at level 3); a guard
-        if (ok && slowed) {
+        const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
+        if (limit[0] > 0.0 && w.norm() > limit[0]) {
+          if (level == 0) b(m - 1) = -hv;  // the hard rows: safety and clearance
           ++stats.speed_limited;
-          if (!held) ++stats.barrier_relaxed;
+          if (!limit_speed(A, b, w, D, limit)) ++stats.barrier_relaxed;
         }
         break;
       }
@@ -347,6 +326,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         A.row(m).template tail<D>() = caj[q].transpose();
         b(m++) = cbj[q];
       }
+      const int hard = m;
       if (level < 2) {
         if (ri.b.e2 > 0.0) {
           A.row(m) << ri.b.g.transpose(), ri.b.h.transpose();
@@ -358,25 +338,21 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         }
       }
       const SmallRows Am = A.topRows(m);
-      const SmallRhs bm = b.head(m);
+      SmallRhs bm = b.head(m);
       const double bound = 2.0 * (ri.v_nom.norm() + rj.v_nom.norm());
-      // the speed limits join the rows, as for one agent (solve_single)
-      const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
-      bool ok = project_onto_polyhedron(w0, Am, bm, w), slowed = false, held = true;
-      if (ok && ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
-                 (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1]))) {
-        slowed = true;
-        held = project_within_speed(w0, Am, bm, w, D, limit);
-      }
-      ok = ok && (held || level >= 2) &&
-           (level > 0 || (!retreats<D>(w.template head<D>(), ri.b.e) && !retreats<D>(w.template tail<D>(), rj.b.e))) &&
-           (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound));
+      const bool ok = project_onto_polyhedron(w0, Am, bm, w) &&
+                      (level > 0 || (!retreats<D>(w.template head<D>(), ri.b.e) &&
+                                     !retreats<D>(w.template tail<D>(), rj.b.e))) &&
+                      (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound));
       if (ok || level >= 2) {
         // level 2 is the pair's clearance and crowd rows, which w = 0 always meets
         if (!ok) w.setZero();
-        if (ok && slowed) {
+        const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
+        if ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
+            (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1])) {
+          if (level == 0) bm.tail(m - hard).setZero();
           ++stats.speed_limited;
-          if (!held) ++stats.barrier_relaxed;
+          if (!limit_speed(Am, bm, w, D, limit)) ++stats.barrier_relaxed;
         }
         break;
       }
@@ -428,11 +404,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   }
 
   // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must
-  // have come closer to its goal by deadlock_progress, and with a speed limit by at most 2 % of
-  // what the limit allows in a window (kProgressShare v_max window); if not, it detours for one
-  // window. (Exempting an agent whose nearest agent progressed, "yielding", cut detections on
-  // random-20 from 188 to 41 in 30 seeds but left circle-64 and one random-20 case unarrived.)
-  static constexpr double kProgressShare = 0.02;
+  // have come deadlock_progress closer to its goal; if not, it detours for one window.
   template <int D>
   void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -455,10 +427,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       }
       m.detour_left = std::max(0.0, m.detour_until - t);
       if (t - m.check_time < o_.deadlock_window) continue;
-      const double limit = s.speed_limit(i, o_.v_max);
-      const double need = limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window)
-                                      : o_.deadlock_progress;
-      const bool progressed = m.check_error - err >= need;
+      const bool progressed = m.check_error - err >= o_.deadlock_progress;
       if (progressed && m.detoured && m.detour_left == 0.0) {
         ++stats.deadlocks_resolved;
         m.detoured = false;
