@@ -405,7 +405,7 @@ TEST(Overrides, AControllerOptionFromSetIsNamedAsSetGaveItWithTheFieldItMayMean)
   EXPECT_EQ(error_of("max_neighbors=2.5", "orca"), "--set: options.max_neighbors: must be a whole number");
   // a word that is not an option may be a misspelt scenario field
   EXPECT_EQ(error_of("kk1=20", ""),
-            "--set: options.kk1: not an option of controller lbf-paper (did you mean the scenario field \"k1\"?)");
+            "--set: options.kk1: not an option of controller lbf (did you mean the scenario field \"k1\"?)");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "commands.hpp"
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/run_dir.hpp"
@@ -16,9 +17,22 @@ namespace ftnav::cli {
 
 namespace {
 
+// every controller of `ftnav controllers`, in its order (the default of suite and compare)
+std::vector<std::string> every_controller() {
+  std::vector<std::string> names;
+  for (const ControllerInfo& c : ftnav::controllers()) names.push_back(c.name);
+  return names;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ",") + n;
+  return s;
+}
+
 struct SuiteArgs {
   std::string name;
-  std::vector<std::string> controllers = {"lbf-paper", "gradient"};
+  std::vector<std::string> controllers = every_controller();
   std::string out;
   unsigned jobs = 0;
   bool list = false, quiet = false;
@@ -106,9 +120,9 @@ void run_compare_command(const SuiteArgs& a) {
 }
 
 void add_common(CLI::App* cmd, SuiteArgs& a) {
-  cmd->add_option("--controllers", a.controllers, "controllers to run, comma-separated")
+  cmd->add_option("--controllers", a.controllers, "controllers to run, comma-separated (default: every one)")
       ->delimiter(',')
-      ->default_str("lbf-paper,gradient");
+      ->default_str(joined(every_controller()));
   cmd->add_option("--jobs", a.jobs, "cases run at once (default: one per core)");
   cmd->add_flag("--quiet", a.quiet, "no progress line");
 }

@@ -43,7 +43,7 @@ struct Scenario {
   std::vector<double> box_min, box_max;  ///< (dimension) corners of a box workspace [m]
   std::uint64_t seed = 1;   ///< seed of every random choice (generators, perturbations)
   Params params;
-  std::string controller = "lbf-paper";  ///< controller used when none is named
+  std::string controller = "lbf";  ///< controller used when none is named (lbf-paper: --controller lbf-paper)
   nlohmann::json options = nlohmann::json::object();  ///< controller options, by name
   /// Certify every step: accept it only if no pair comes closer than d_c during it (else
   /// halve it). Unset: the controller's default (lbf yes, the paper's controllers no).

@@ -4,7 +4,7 @@ The simulation is the C++ library, through the compiled module ``_ftnav``::
 
     import ftnav
     sc = ftnav.load_scenario("paper-example-1", settings={"k1": 20})
-    sim = ftnav.Simulation(sc)            # the scenario's controller ("lbf-paper")
+    sim = ftnav.Simulation(sc)            # the scenario's controller ("lbf" unless it names one)
     sim.run()                             # releases the GIL
     print(sim.summary()["makespan"], sim.x)
 
