@@ -137,6 +137,8 @@ void fast_candidates(const Scenario& s, const State& st, const Workspace::Impl& 
     if (j != i) f(j);
 }
 
+void update_barriers(const Model& model, State& st, Workspace::Impl& ws);
+
 // the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
 // in contact) and B_i(x_k)
 void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
@@ -205,9 +207,15 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
   st.counters.collisions += pairs.in_contact;
   st.min_distance = std::min(st.min_distance, st.min_distance_now);
   st.min_clearance = std::min(st.min_clearance, pairs.min_clearance);
+  update_barriers(model, st, ws);
+}
 
+// B_i(x_k), and whether some agent's B grew since x_{k-1} (counters.barrier_increases)
+void update_barriers(const Model& model, State& st, Workspace::Impl& ws) {
   if (st.barrier.empty()) return;
-  // B_i(x_k), and the agents whose B grew since x_{k-1}
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N();
+  const Params& p = s.params;
   const std::int64_t grew = with_dimension(s.dimension, [&](auto dd) {
     constexpr int D = decltype(dd)::value;
     return reduce_blocks(
