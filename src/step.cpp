@@ -137,7 +137,29 @@ void fast_candidates(const Scenario& s, const State& st, const Workspace::Impl& 
     if (j != i) f(j);
 }
 
-void update_barriers(const Model& model, State& st, Workspace::Impl& ws);
+// B_i(x_k), and whether some agent's B grew since x_{k-1} (counters.barrier_increases)
+void update_barriers(const Model& model, State& st, Workspace::Impl& ws) {
+  if (st.barrier.empty()) return;
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N();
+  const Params& p = s.params;
+  const std::int64_t grew = with_dimension(s.dimension, [&](auto dd) {
+    constexpr int D = decltype(dd)::value;
+    return reduce_blocks(
+        n, std::int64_t{0},
+        [&](std::size_t begin, std::size_t end, std::int64_t& part) {
+          for (std::size_t i = begin; i < end; ++i) {
+            const BarrierNeighbor nb = barrier_neighbor(s, st, st.neighborhood, i);
+            st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(st.target.data(), i),
+                                             row<D>(nb.position, 0), nb.safety_distance, p.eps);
+            // barrier_prev is NaN for agents that had arrived: they are not steering on B
+            if (st.steps > 0 && st.barrier[i] > st.barrier_prev[i] + 1e-12 * std::abs(st.barrier_prev[i])) ++part;
+          }
+        },
+        [](std::int64_t& acc, const std::int64_t& part) { acc += part; }, ws.count_partials);
+  });
+  if (grew > 0) ++st.counters.barrier_increases;
+}
 
 // the metrics of the state x_k: distances (min, clearance, pairs below their safety distance,
 // in contact) and B_i(x_k)
@@ -208,30 +230,6 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
   st.min_distance = std::min(st.min_distance, st.min_distance_now);
   st.min_clearance = std::min(st.min_clearance, pairs.min_clearance);
   update_barriers(model, st, ws);
-}
-
-// B_i(x_k), and whether some agent's B grew since x_{k-1} (counters.barrier_increases)
-void update_barriers(const Model& model, State& st, Workspace::Impl& ws) {
-  if (st.barrier.empty()) return;
-  const Scenario& s = model.scenario();
-  const std::size_t n = s.N();
-  const Params& p = s.params;
-  const std::int64_t grew = with_dimension(s.dimension, [&](auto dd) {
-    constexpr int D = decltype(dd)::value;
-    return reduce_blocks(
-        n, std::int64_t{0},
-        [&](std::size_t begin, std::size_t end, std::int64_t& part) {
-          for (std::size_t i = begin; i < end; ++i) {
-            const BarrierNeighbor nb = barrier_neighbor(s, st, st.neighborhood, i);
-            st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(st.target.data(), i),
-                                             row<D>(nb.position, 0), nb.safety_distance, p.eps);
-            // barrier_prev is NaN for agents that had arrived: they are not steering on B
-            if (st.steps > 0 && st.barrier[i] > st.barrier_prev[i] + 1e-12 * std::abs(st.barrier_prev[i])) ++part;
-          }
-        },
-        [](std::int64_t& acc, const std::int64_t& part) { acc += part; }, ws.count_partials);
-  });
-  if (grew > 0) ++st.counters.barrier_increases;
 }
 
 }  // namespace

@@ -114,11 +114,11 @@ void run(const RunArgs& a) {
     // below what the tool maps already (its libraries, OpenMP's threads) and room to read the
     // scenario, every allocation would fail: refused, not left to end in "out of memory"
     constexpr std::size_t kRoom = std::size_t{32} << 20;  // [B] to read and check a scenario
-    const std::size_t floor = address_space_in_use() + kRoom;
+    const std::size_t mapped = address_space_in_use(), floor = mapped + kRoom;
     if (a.max_memory < floor)
       throw InputError("command line", "--max-memory",
                        "must be at least " + std::to_string(floor >> 20) + " MiB (the tool maps " +
-                           std::to_string(address_space_in_use() >> 20) + " MiB before it reads the scenario), got " +
+                           std::to_string(mapped >> 20) + " MiB before it reads the scenario), got " +
                            std::to_string(a.max_memory) + " bytes");
     set_memory_limit(a.max_memory);
   }

@@ -28,6 +28,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -120,8 +121,12 @@ def expect_run(ctx, args, verify=True):
             fail("diverged without a reason")
     elif not (isinstance(s.get("max_speed"), (int, float)) and math.isfinite(s["max_speed"])):
         fail("max_speed %r without divergence" % s.get("max_speed"))
-    if "inf" in out.lower() and not s.get("diverged"):
-        fail("stdout says inf without divergence: %r" % out)
+    # the result line (without --quiet) agrees with summary.json
+    m = re.search(r"max speed (\S+) m/s", out)
+    if m and not s.get("diverged"):
+        shown = float(m.group(1))
+        if not (math.isfinite(shown) and abs(shown - s["max_speed"]) <= 1e-5 * max(1.0, abs(s["max_speed"]))):
+            fail("stdout's max speed %s, summary.json's %r" % (m.group(1), s["max_speed"]))
     if ctx.temporaries():
         fail("temporary files left: %s" % ctx.temporaries())
     if verify:
@@ -249,7 +254,7 @@ def resources(limits):
              lambda c: expect_bad_input(c, ["run", c.write("g.json", json.dumps(
                  {"name": "g", "R": 3000, "fence": False, "generator": {"type": "random", "count": 200000}})),
                  "--max-memory", "64M", "--out", "o"], "memory")),
-        Case("resource limits", "--threads 1024 on one agent", lambda c: expect_run(c, ["run", base(c), "--threads", "1024", "--quiet"])),
+        Case("resource limits", "--threads 1024", lambda c: expect_run(c, ["run", base(c), "--threads", "1024", "--quiet"])),
     ]
     if limits:
         def ulimit(c):
@@ -270,16 +275,16 @@ def numeric_extremes():
     for setting in ("k1=1e200", "k1=1e300", "eps=1e-300", "alpha=1e-9", "alpha=0.999999", "goal_tolerance=1e-300",
                     "max_speed=1e-300", "max_speed=1e300", "d_c=1.98000000001", "r=1e-9"):
         cases.append(Case("numeric extremes", setting,
-                          lambda c, s=setting: expect_run(c, ["run", base(c), "--set", s, "--quiet"])))
+                          lambda c, s=setting: expect_run(c, ["run", base(c), "--set", s])))
     cases.append(Case("numeric extremes", "dt = 1e-9, 10 steps",
-                      lambda c: expect_run(c, ["run", base(c), "--dt", "1e-9", "--t-end", "1e-8", "--quiet"])))
+                      lambda c: expect_run(c, ["run", base(c), "--dt", "1e-9", "--t-end", "1e-8"])))
     cases.append(Case("numeric extremes", "R = 1e6, agents 1e5 m apart",
                       lambda c: expect_run(c, ["run", base(c, R=1e6, agents=[{"start": [-5e4, 0], "goal": [5e4, 0]},
-                                                                        {"start": [5e4, 1], "goal": [-5e4, 1]}]), "--quiet"])))
+                                                                        {"start": [5e4, 1], "goal": [-5e4, 1]}])])))
     for controller in ("lbf-paper", "gradient", "orca", "cbf-qp", "apf"):
         cases.append(Case("numeric extremes", "k1=1e300 with " + controller,
-                          lambda c, ctl=controller: expect_run(c, ["run", base(c), "--controller", ctl, "--set", "k1=1e300",
-                                                                   "--quiet"] + (["--set", "max_speed=5"] if ctl == "orca" else []))))
+                          lambda c, ctl=controller: expect_run(c, ["run", base(c), "--controller", ctl, "--set", "k1=1e300"] +
+                                                                  (["--set", "max_speed=5"] if ctl == "orca" else []))))
     return cases
 
 
@@ -459,7 +464,7 @@ def tampered():
         if vrc != 3:
             fail("verify exit %d on a summary that overstates min_distance" % vrc)
 
-    def stale(c):
+    def no_manifest(c):
         c.ftnav(["run", base(c), "--out", "o", "--quiet"])
         os.remove(c.path("o", "run.json"))
         vrc, vout, verr = c.ftnav(["verify", "o"])
@@ -468,7 +473,7 @@ def tampered():
 
     out = [Case("tampered runs", name, fn) for name, fn in cases]
     out += [Case("tampered runs", "a summary that overstates min_distance", overstated),
-            Case("tampered runs", "no run.json", stale)]
+            Case("tampered runs", "no run.json", no_manifest)]
     return out
 
 
