@@ -55,6 +55,11 @@ void AtomicFile::check() const {
   if (!out_) throw IoError(tmp_.string() + ": write failed (disk full?)");
 }
 
+std::uint64_t AtomicFile::written() {
+  const auto at = out_.tellp();
+  return at < 0 ? 0 : static_cast<std::uint64_t>(at);
+}
+
 void write_json_file(const fs::path& path, const nlohmann::ordered_json& doc) {
   AtomicFile f(path);
   f.stream() << doc.dump(2) << '\n';

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -22,6 +23,9 @@
 #include "ftnav/error.hpp"
 #include "ftnav/output.hpp"
 #include "ftnav/run_dir.hpp"
+#include "ftnav/run_writer.hpp"
+#include "ftnav/scenario_io.hpp"
+#include "ftnav/simulation.hpp"
 #include "sha256.hpp"
 
 namespace ftnav::test {
@@ -280,6 +284,59 @@ TEST(RunDirectory, DataFilesAreTheSameAcrossRerunsAndThreads) {
               json::parse(read_text(dir.work() / "a1/run.json"))["files"]["trajectory.csv"]);
   }
   EXPECT_EQ(ids.size(), 4u);  // each run its own id
+}
+
+// frames (distinct times) of a trajectory.csv
+std::set<std::string> frame_times(const fs::path& csv) {
+  std::set<std::string> t;
+  std::istringstream lines(read_text(csv));
+  std::string line;
+  std::getline(lines, line);  // header
+  while (std::getline(lines, line)) t.insert(line.substr(0, line.find(',')));
+  return t;
+}
+
+// Without --record-every a run records about 1000 states whatever its length, says so on its
+// first line, and --record-every 1 still records every step (issue 17, item 4).
+TEST(RunDirectory, DefaultRecordingKeepsAboutAThousandStates) {
+  TempDir dir("every");
+  // dt 1e-3, 5 s: 5000 steps, every 5th recorded (and the first): 1001 states
+  const CliResult r = dir.ftnav("run " + shell_quote(kBase) + " --t-end 5 --out auto");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("recording every 5 steps (1001 states of 5000 steps; --record-every 1 records every step)\n", 0),
+            0u)
+      << r.out;
+  EXPECT_EQ(frame_times(dir.work() / "auto/trajectory.csv").size(), 1001u);
+  // 1235 steps: every 2nd (0, 2, .., 1234) and the last: 619
+  ASSERT_EQ(dir.ftnav("run " + shell_quote(kBase) + " --t-end 1.235 --out short --quiet").exit_code, 0);
+  EXPECT_EQ(frame_times(dir.work() / "short/trajectory.csv").size(), 619u);
+  // given: no line, every step
+  const CliResult every = dir.ftnav("run " + shell_quote(kBase) + " --t-end 1.234 --out every --record-every 1");
+  ASSERT_EQ(every.exit_code, 0);
+  EXPECT_EQ(every.out.find("recording every"), std::string::npos) << every.out;
+  EXPECT_EQ(frame_times(dir.work() / "every/trajectory.csv").size(), 1235u);
+  // a run short enough records every step by default, and says so
+  const CliResult few = dir.ftnav("run " + shell_quote(kBase) + " --t-end 0.5 --out few");
+  EXPECT_EQ(few.out.rfind("recording every 1 step (501 states of 500 steps", 0), 0u) << few.out;
+}
+
+// RunWriter::bytes_written (the progress line's "written"): once the last state is recorded,
+// the bytes of trajectory.csv and distances.csv as they are then committed.
+TEST(RunWriterTest, BytesWrittenAreTheFilesBytes) {
+  TempDir dir("bytes");
+  Scenario s = resolve_scenario(kBase);
+  s.params.t_end = 0.2;
+  Simulation sim(Model(std::move(s), "lbf", ""));
+  RunWriter out(sim, dir.work() / "run", 3);
+  std::uint64_t before = out.bytes_written();
+  EXPECT_GT(before, 0u);  // the headers
+  for (int k = 0; k < 30 && sim.step(); ++k) {
+  }
+  EXPECT_GT(out.bytes_written(), before);
+  sim.run(nullptr, 3);  // to the end: the final state recorded
+  before = out.bytes_written();
+  out.close();
+  EXPECT_EQ(before, fs::file_size(dir.work() / "run/trajectory.csv") + fs::file_size(dir.work() / "run/distances.csv"));
 }
 
 }  // namespace

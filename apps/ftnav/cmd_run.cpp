@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "ftnav/error.hpp"
@@ -27,7 +28,7 @@ struct RunArgs {
   std::string scenario;
   std::string controller;
   std::string out;
-  long long record_every = 1;
+  std::optional<long long> record_every;  // default: auto_record_every()
   std::string format = "csv";  // trajectory file: "csv" or "npy"
   int threads = 0;             // OpenMP threads of the run; 0: all cores
   bool quiet = false;
@@ -35,20 +36,42 @@ struct RunArgs {
   Overrides overrides;
 };
 
+// States a run records by default: about this many, whatever its length (a run of 2000
+// agents over 20 000 steps recorded at every step writes 1.8 GB of trajectory.csv)
+constexpr std::int64_t kDefaultRecordedStates = 1000;
+
+// The default --record-every of a run of `steps` steps: every K-th step, K the least that
+// keeps the recorded states (the first, every K-th, the last) at most kDefaultRecordedStates + 1.
+std::int64_t auto_record_every(std::int64_t steps) {
+  return std::max<std::int64_t>(1, (steps + kDefaultRecordedStates - 1) / kDefaultRecordedStates);
+}
+
+// "12.3 MB": a byte count for people (decimal units, as `ls -h --si` and disk makers give)
+std::string human_bytes(std::uint64_t bytes) {
+  const char* units[] = {"B", "kB", "MB", "GB", "TB"};
+  double x = static_cast<double>(bytes);
+  int u = 0;
+  for (; x >= 1000.0 && u < 4; ++u) x /= 1000.0;
+  char text[32];
+  std::snprintf(text, sizeof text, u == 0 ? "%.0f %s" : "%.1f %s", x, units[u]);
+  return text;
+}
+
 // A one-line progress report on stderr, redrawn at most 5 times a second, shown only once a
-// run has lasted a second and only on a terminal.
+// run has lasted a second and only on a terminal: time, arrivals, the closest pair now and the
+// bytes the recording has written.
 class Progress {
  public:
-  explicit Progress(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO)) {}
+  Progress(bool enabled, RunWriter& out) : enabled_(enabled && isatty(STDERR_FILENO)), out_(out) {}
   void operator()(const Simulation& sim) {
     if (!enabled_ || (sim.state().steps & 255) != 0) return;
     const auto now = std::chrono::steady_clock::now();
     if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)) return;
     last_ = now;
     shown_ = true;
-    std::fprintf(stderr, "\r  t = %.3f / %.3f s   arrived %zu / %zu   min distance %.4g m   ",
+    std::fprintf(stderr, "\r  t = %.3f / %.3f s   arrived %zu / %zu   min distance %.4g m   written %s   ",
                  sim.state().t, sim.scenario().params.t_end, sim.state().arrived_count, sim.scenario().N(),
-                 sim.state().min_distance_now);
+                 sim.state().min_distance_now, human_bytes(out_.bytes_written()).c_str());
     std::fflush(stderr);
   }
   ~Progress() {
@@ -57,6 +80,7 @@ class Progress {
 
  private:
   bool enabled_;
+  RunWriter& out_;
   bool shown_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};
 };
@@ -107,7 +131,7 @@ void print_result(const Summary& s, const std::filesystem::path& dir) {
 
 void run(const RunArgs& a) {
   install_interrupt_handlers();  // first: no moment of the run is left to the default action
-  if (a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
+  if (a.record_every && *a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
   if (a.threads < 0 || a.threads > kMaxThreads)
     throw InputError("command line", "--threads", "must be in [1, " + std::to_string(kMaxThreads) + "] (0: all cores)");
   if (a.max_memory > 0) {
@@ -137,14 +161,20 @@ void run(const RunArgs& a) {
     throw InputError("command line", "--format",
                      "npy holds a fixed set of agents, and the scenario's events add or remove agents: use csv");
 
+  const std::int64_t steps = model.max_steps();
+  const std::int64_t every = a.record_every.value_or(auto_record_every(steps));
+  if (!a.record_every && !a.quiet)
+    std::cout << "recording every " << every << (every == 1 ? " step" : " steps") << " ("
+              << steps / every + 1 + (steps % every != 0) << " states of " << steps << " steps; --record-every 1 records every step)\n";
+
   // every check is done: from here on, files are written
   Simulation sim(std::move(model));
   sim.set_interrupt_flag(&interrupt_requested);
   sim.set_threads(a.threads);
-  RunWriter out(sim, dir, a.record_every, a.format);
+  RunWriter out(sim, dir, every, a.format);
   {
-    Progress progress(!a.quiet);
-    sim.run(nullptr, a.record_every, std::ref(progress));
+    Progress progress(!a.quiet, out);
+    sim.run(nullptr, every, std::ref(progress));
   }
   out.close();
   const Summary summary = sim.summary();
@@ -166,8 +196,9 @@ void add_run_command(CLI::App& app) {
                   "controller name (ftnav controllers); default: the scenario's");
   cmd->add_option("--out", args->out, "output directory; default: out/<scenario>-<controller>")->check(kNonEmptyPath);
   cmd->add_option("--record-every", args->record_every,
-                  "record every K-th step in trajectory.csv and distances.csv (0: none)")
-      ->default_val(1);
+                  "record every K-th step in trajectory.csv and distances.csv (0: none, 1: every step); "
+                  "default: the least K that records at most " + std::to_string(kDefaultRecordedStates) +
+                      " states besides the first (printed on the first line)");
   cmd->add_option("--format", args->format,
                   "trajectory file: csv (trajectory.csv) or npy (trajectory.npy, trajectory_t.npy)")
       ->default_val("csv");

@@ -5,6 +5,7 @@
 // (`.<name>.<pid>.<n>.tmp`), so that two processes writing one name never share a temporary.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -33,6 +34,8 @@ class AtomicFile {
   /// Throws IoError ("write failed (disk full?)") if a write to the stream has failed: a
   /// recorder calls it after every frame, so a full disk stops a run at once, not at its end.
   void check() const;
+  /// Bytes written to the stream so far (its position: buffered bytes count).
+  std::uint64_t written();
 
  private:
   std::filesystem::path path_, tmp_;
@@ -58,6 +61,8 @@ class FileRecorder : public Recorder {
   virtual void finish() = 0;
   /// The names of the files it writes into the run directory (for its manifest, run.json).
   virtual std::vector<std::string> files() const = 0;
+  /// Bytes written into its files so far (a progress line shows it).
+  virtual std::uint64_t bytes_written() = 0;
 };
 
 /// Streams trajectory.csv and distances.csv into a run directory while the run goes on;
@@ -71,6 +76,7 @@ class CsvRecorder final : public FileRecorder {
   void record(const Frame& frame) override;
   void finish() override;
   std::vector<std::string> files() const override { return {"trajectory.csv", "distances.csv"}; }
+  std::uint64_t bytes_written() override { return trajectory_.written() + distances_.written(); }
 
  private:
   AtomicFile trajectory_, distances_;
@@ -92,6 +98,7 @@ class NpyRecorder final : public FileRecorder {
   void record(const Frame& frame) override;
   void finish() override;
   std::vector<std::string> files() const override { return {"trajectory.npy", "trajectory_t.npy", "distances.csv"}; }
+  std::uint64_t bytes_written() override { return trajectory_.written() + times_.written() + distances_.written(); }
 
  private:
   AtomicFile trajectory_, times_, distances_;

@@ -43,6 +43,8 @@ class RunWriter {
   void close();
   const std::filesystem::path& dir() const { return dir_; }
   bool closed() const { return closed_; }
+  /// Bytes of trajectory and distances written so far (0 with record_every 0).
+  std::uint64_t bytes_written() { return recorder_ ? recorder_->bytes_written() : 0; }
 
  private:
   Simulation& sim_;
