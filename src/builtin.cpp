@@ -56,6 +56,36 @@ json random_family(long n, long seed) {
   return doc;
 }
 
+// rvo2-circle-N: RVO2's Circle example (rvo2-circle, 250 agents on a circle of 200 m) at N
+// agents: the circle's radius 0.8 N m keeps its spacing (5.03 m between neighbours), with its
+// parameters: r = 1.5 m, dt = 0.25 s, max_speed 2 m/s for every controller, and for orca its
+// neighbour search (10 within 15 m), horizons of 10 s and preferred speed 1 m/s. The work of
+// RVO2's own benchmark, for `ftnav bench` (docs/performance.md).
+json rvo2_circle_family(long n) {
+  const double radius = 0.8 * static_cast<double>(n);
+  json doc = {{"name", "rvo2-circle-" + std::to_string(n)},
+              {"note", "RVO2's Circle example at " + std::to_string(n) + " agents: on a circle of radius " +
+                           std::to_string(radius) + " m (0.8 N, the example's spacing), each to its antipode; "
+                           "r = 1.5 m, d_c = 3.01 m, dt = 0.25 s, max_speed 2 m/s; orca with the example's "
+                           "parameters (10 neighbours within 15 m, horizons 10 s, preferred speed 1 m/s)."},
+              {"dimension", 2},
+              {"R", radius + 10.0},
+              {"r", 1.5},
+              {"d_c", 3.01},
+              {"goal_tolerance", 0.01},
+              {"dt", 0.25},
+              {"t_end", 1000.0},
+              {"max_speed", 2.0},
+              {"controller", "orca"},
+              {"options",
+               {{"orca",
+                 {{"neighbor_dist", 15.0}, {"max_neighbors", 10}, {"time_horizon", 10.0},
+                  {"time_horizon_obst", 10.0}, {"pref_speed", 1.0}}}}},
+              {"fence", false},
+              {"generator", {{"type", "circle"}, {"count", n}, {"radius", radius}}}};
+  return doc;
+}
+
 }  // namespace
 
 std::vector<BuiltinInfo> builtin_scenarios() {
@@ -66,6 +96,7 @@ std::vector<BuiltinInfo> builtin_scenarios() {
     out.push_back({e.name, note.substr(0, note.find(':'))});
   }
   out.push_back({"circle-N", "N agents on a circle, each to its antipode (paper parameters)"});
+  out.push_back({"rvo2-circle-N", "RVO2's Circle at N agents (radius 0.8 N m, its parameters; for ftnav bench)"});
   out.push_back({"random-N", "N random starts and goals in the disk, seed 1 (paper parameters)"});
   out.push_back({"random-N-SEED", "the same with the given seed"});
   out.push_back({"rvo2-blocks", "RVO2's Blocks: four groups of 25 cross four square blocks (its parameters)"});
@@ -83,6 +114,7 @@ std::optional<json> builtin_document(const std::string& name) {
   for (const auto& e : detail::embedded_scenarios())
     if (name == e.name) return json::parse(e.json);
   static const std::regex circle(R"(circle-([1-9][0-9]{0,8}))");
+  static const std::regex rvo2_circle(R"(rvo2-circle-([1-9][0-9]{0,8}))");
   static const std::regex random(R"(random-([1-9][0-9]{0,8})(?:-([0-9]{1,18}))?)");
   static const std::regex world(R"((doorway|corridor)-([1-9][0-9]{0,5}))");
   static const std::regex field(R"((pillars|boxes)-([1-9][0-9]{0,5})(?:-([0-9]{1,18}))?)");
@@ -97,6 +129,7 @@ std::optional<json> builtin_document(const std::string& name) {
     return doc;
   }
   if (std::regex_match(name, m, circle)) return circle_family(std::stol(m[1]));
+  if (std::regex_match(name, m, rvo2_circle)) return rvo2_circle_family(std::stol(m[1]));
   if (std::regex_match(name, m, random)) {
     json doc = random_family(std::stol(m[1]), m[2].matched ? std::stol(m[2]) : 1);
     if (!m[2].matched) doc["name"] = name;

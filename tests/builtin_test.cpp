@@ -63,6 +63,27 @@ TEST(Builtin, RandomFamilyNamesItsSeedAndGrowsTheDisk) {
   EXPECT_DOUBLE_EQ(resolve_scenario("random-10000").R, 2.5 * 2.0 * 100.0);
 }
 
+// rvo2-circle-N at RVO2's 250 agents is the rvo2-circle file: the same agents and parameters
+// (the speed limit for every controller instead of orca's option); at other N the spacing holds
+TEST(Builtin, Rvo2CircleFamilyAt250IsTheExample) {
+  const Scenario family = resolve_scenario("rvo2-circle-250"), file = resolve_scenario("rvo2-circle");
+  EXPECT_EQ(family.name, "rvo2-circle-250");
+  EXPECT_EQ(family.start, file.start);
+  EXPECT_EQ(family.goal, file.goal);
+  EXPECT_EQ(family.params.dt, file.params.dt);
+  EXPECT_EQ(family.params.d_c, file.params.d_c);
+  EXPECT_EQ(family.params.r, file.params.r);
+  EXPECT_EQ(family.params.goal_tolerance, file.params.goal_tolerance);
+  EXPECT_EQ(family.speed_limit(0, 0.0), 2.0);
+  for (const long n : {2L, 1000L, 100000L}) {
+    const Scenario s = resolve_scenario("rvo2-circle-" + std::to_string(n));
+    ASSERT_EQ(s.N(), static_cast<std::size_t>(n));
+    EXPECT_NEAR(std::hypot(s.start[0], s.start[1]), 0.8 * static_cast<double>(n), 1e-9 * static_cast<double>(n));
+    const double gap = std::hypot(s.start[0] - s.start[2], s.start[1] - s.start[3]);
+    EXPECT_GT(gap, s.params.d_c) << n;
+  }
+}
+
 TEST(Builtin, EveryListedBuiltinResolves) {
   for (const auto& b : builtin_scenarios()) {
     std::string name = b.name;

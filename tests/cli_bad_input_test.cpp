@@ -66,6 +66,25 @@ TEST(CliBadInput, AnEmptyOutIsRefusedNotTakenForTheDefault) {
   }
 }
 
+// `ftnav bench --set` as `ftnav run --set`: applied to every case (and in the CSV), and a bad
+// setting refused before anything is timed or written
+TEST(CliBadInput, BenchTakesSetAsRunDoes) {
+  TempDir dir("bad-input");
+  const std::string bench = "bench --quiet --sizes 100 --steps 2 --warmup 0 --repeats 1 --threads 1 --controllers lbf,orca "
+                            "--scenarios rvo2-circle,random ";
+  CliResult r = dir.ftnav(bench + "--set max_speed=3 --set dt=0.01 --out b.csv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string csv = read_text(dir.work() / "b.csv");
+  EXPECT_NE(csv.find(",rvo2-circle-N,2,100,0,lbf,1,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",random-N,2,100,0,orca,1,"), std::string::npos) << csv;
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5) << csv;
+  EXPECT_NE(csv.find(",\"max_speed=3 dt=0.01\"\n"), std::string::npos) << csv;
+  r = dir.ftnav(bench + "--set kapa=3 --out c.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "error: --set: options.kapa: not an option of controller lbf (did you mean \"kappa\"?)\n");
+  EXPECT_FALSE(fs::exists(dir.work() / "c.csv"));
+}
+
 TEST(CliBadInput, MalformedJsonNamesFileLineAndColumn) {
   TempDir dir("bad-input");
   write_text(dir.work() / "bad.json", "{\n  \"R\": 10,\n  \"dt\": 0.01,,\n}\n");

@@ -1,4 +1,5 @@
-// ftnav bench: agent-steps per second per controller, scenario, N and thread count
+// ftnav bench: agent-steps per second per controller, scenario family (circle-N, random-N,
+// rvo2-circle-N), N and thread count, with `--set` as `ftnav run` takes it
 // (docs/performance.md). Every result line carries what it ran on (STYLE.md 9).
 //
 // For each case: the scenario is made and the simulation built (not timed), `warmup` steps are
@@ -55,6 +56,7 @@ struct BenchArgs {
   std::vector<int> dimensions = {2};
   std::vector<long> obstacle_edges = {0};
   long steps = 20, warmup = 3, repeats = 3;
+  std::vector<std::string> settings;  // --set KEY=VALUE, as `ftnav run` takes them
   std::string out;
   bool quiet = false;
 };
@@ -151,6 +153,7 @@ Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, 
   const std::string name = family + "-" + std::to_string(n);
   Overrides o;
   o.settings = {"dimension=" + std::to_string(dim)};
+  o.settings.insert(o.settings.end(), a.settings.begin(), a.settings.end());
   Scenario scenario = resolve_scenario(name, o);
   // long enough never to stop at t_end during the timed steps (the bench's own run length)
   scenario.params.t_end = scenario.params.dt * static_cast<double>(a.warmup + a.steps * a.repeats + 10);
@@ -202,11 +205,17 @@ void bench(const BenchArgs& a) {
   for (int d : a.dimensions)
     if (d != 2 && d != 3) throw InputError("command line", "--dimensions", "must be 2 or 3");
   for (const auto& s : a.scenarios)
-    if (s != "circle" && s != "random")
-      throw InputError("command line", "--scenarios", "\"" + s + "\" is not one of \"circle\", \"random\"");
+    if (s != "circle" && s != "random" && s != "rvo2-circle")
+      throw InputError("command line", "--scenarios",
+                       "\"" + s + "\" is not one of \"circle\", \"random\", \"rvo2-circle\"");
   {
-    const Scenario probe = resolve_scenario("circle-4");
-    for (const auto& c : a.controllers) (void)Model(probe, c, "command line");
+    // every controller and setting checked before the first case is timed
+    Overrides o;
+    o.settings = a.settings;
+    for (const auto& family : a.scenarios) {
+      const Scenario probe = resolve_scenario(family + "-4", o);
+      for (const auto& c : a.controllers) (void)Model(probe, c, "command line");
+    }
   }
 
   utsname u{};
@@ -218,15 +227,17 @@ void bench(const BenchArgs& a) {
     std::cout << "# ftnav " << version << ", " << comp << ", flags: " << flags << "\n# " << host << "; " << cpu
               << "\n# warm-up " << a.warmup << " steps, then the median of " << a.repeats << " x " << a.steps
               << " steps\n";
-    std::printf("%-10s %3s %9s %6s %-10s %7s %14s %14s %12s %12s %11s %9s\n", "scenario", "dim", "N", "edges",
+    std::printf("%-13s %3s %9s %6s %-10s %7s %14s %14s %12s %12s %11s %9s\n", "scenario", "dim", "N", "edges",
                 "controller",
                 "threads", "agent-steps/s", "(min..max)", "ns/agent-st", "cpu ns/a-st", "state B/ag", "rss B/ag");
   }
+  std::string settings;  // the --set of every case, in the CSV: what work each row is
+  for (const auto& x : a.settings) settings += (settings.empty() ? "" : " ") + x;
   std::ostringstream csv;
   csv << "version,compiler,flags,host,cpu,scenario,dimension,N,obstacle_edges,controller,threads,seed,warmup,steps,"
          "repeats,"
          "agent_steps_per_second,min,max,ns_per_agent_step,cpu_ns_per_agent_step,state_bytes_per_agent,"
-         "rss_bytes_per_agent,note\n";
+         "rss_bytes_per_agent,note,settings\n";
   for (int dim : a.dimensions)
     for (const auto& family : a.scenarios)
       for (long n : a.sizes)
@@ -236,7 +247,7 @@ void bench(const BenchArgs& a) {
             const Result r = run_case(a, family, dim, n, controller, threads, edges);
             const double ns = r.median > 0 ? 1e9 / r.median : 0.0;
             if (!a.quiet) {
-              std::printf("%-10s %3d %9ld %6ld %-10s %7d %14.4g %6.3g..%-6.3g %12.1f %12.1f %11.0f %9.0f %s\n",
+              std::printf("%-13s %3d %9ld %6ld %-10s %7d %14.4g %6.3g..%-6.3g %12.1f %12.1f %11.0f %9.0f %s\n",
                           r.scenario.c_str(), r.dimension, r.n, r.edges, r.controller.c_str(), r.threads, r.median,
                           r.lo, r.hi, ns, r.cpu_ns, r.state_bytes, r.rss_bytes, r.note.c_str());
               std::fflush(stdout);
@@ -247,7 +258,7 @@ void bench(const BenchArgs& a) {
                 << a.steps << ',' << a.repeats << ',' << format_number(r.median) << ',' << format_number(r.lo)
                 << ',' << format_number(r.hi) << ',' << format_number(ns) << ','
                 << format_number(r.cpu_ns) << ',' << format_number(r.state_bytes) << ',' << format_number(r.rss_bytes) << ','
-                << csv_quoted(r.note) << '\n';
+                << csv_quoted(r.note) << ',' << csv_quoted(settings) << '\n';
           }
   if (!a.out.empty()) {
     AtomicFile f(a.out);
@@ -261,14 +272,16 @@ void bench(const BenchArgs& a) {
 void add_bench_command(CLI::App& app) {
   auto a = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "bench", "agent-steps per second per controller on circle-N and random-N (docs/performance.md)");
+      "bench", "agent-steps per second per controller on circle-N, random-N and rvo2-circle-N (docs/performance.md)");
   cmd->add_option("--controllers", a->controllers, "controllers, comma-separated")->delimiter(',')
       ->default_str("lbf-paper,gradient,lbf,orca,cbf-qp,apf");
   cmd->add_option("--sizes", a->sizes, "agent counts N, comma-separated")->delimiter(',')
       ->default_str("1000,10000,100000");
   cmd->add_option("--threads", a->threads, "thread counts, comma-separated; 0: all cores")->delimiter(',')
       ->default_str("0");
-  cmd->add_option("--scenarios", a->scenarios, "families: circle (circle-N), random (random-N, seed 1)")
+  cmd->add_option("--scenarios", a->scenarios,
+                  "families: circle (circle-N), random (random-N, seed 1), rvo2-circle (RVO2's Circle at N "
+                  "agents, its parameters)")
       ->delimiter(',')
       ->default_str("circle,random");
   cmd->add_option("--dimensions", a->dimensions, "2 and/or 3, comma-separated")->delimiter(',')
@@ -277,6 +290,10 @@ void add_bench_command(CLI::App& app) {
                   "obstacle edges added (2D: squares of 1 m on a lattice away from agents), comma-separated")
       ->delimiter(',')
       ->default_str("0");
+  cmd->add_option("--set", a->settings,
+                  "KEY=VALUE: set a scenario field or controller option of every case, as `ftnav run --set`; "
+                  "repeatable")
+      ->type_name("KEY=VALUE");
   cmd->add_option("--steps", a->steps, "timed steps per repeat")->default_val(20);
   cmd->add_option("--warmup", a->warmup, "untimed steps before the first repeat")->default_val(3);
   cmd->add_option("--repeats", a->repeats, "repeats; the median is reported")->default_val(3);
