@@ -25,9 +25,11 @@
 #include "ftnav/safety_filter.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include "ftnav/error.hpp"
@@ -39,6 +41,7 @@
 #include "solvers/neighbor_order.hpp"
 #include "solvers/projection.hpp"
 #include "solvers/task_levels.hpp"
+#include "thread_tuner.hpp"
 #include "world_io.hpp"
 
 namespace ftnav {
@@ -113,6 +116,7 @@ Scenario obstacle_world(const SafetyFilterOptions& o, std::vector<Obstacle> obst
 
 struct SafetyFilter::Impl {
   SafetyFilterOptions o;
+  std::optional<ThreadTuner> tuner;  // threads 0: the count of each call, measured
   std::vector<double> static_position;  ///< (M x dim) [m]
   std::vector<double> static_radius;    ///< (M) [m]
   ObstacleMap map;
@@ -454,8 +458,13 @@ void SafetyFilter::filter(std::span<const double> x, std::span<const double> v_d
   check_finite(x, "x");
   check_finite(v_desired, "v_desired");
   check_radii(radius, "radius");
-  const ScopedThreads threads(impl_->o.threads == 0 ? hardware_threads() : impl_->o.threads);
+  std::optional<ThreadTuner>& tuner = impl_->tuner;
+  if (impl_->o.threads == 0 && !tuner) tuner.emplace(hardware_threads());
+  const ScopedThreads threads(tuner ? tuner->threads() : impl_->o.threads);
+  const auto t0 = std::chrono::steady_clock::now();
   with_dimension(impl_->o.dimension, [&](auto d) { impl_->run<decltype(d)::value>(x, v_desired, dt, radius, v_safe, fallback); });
+  if (tuner)
+    tuner->record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), static_cast<double>(n));
 }
 
 std::vector<Obstacle> obstacles_from_json(const nlohmann::json& obstacles, int dimension, const std::string& source) {

@@ -41,8 +41,17 @@ Workspace::~Workspace() = default;
 Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
 
-void Workspace::set_threads(int threads) { impl_->threads = threads > 0 ? threads : hardware_threads(); }
+void Workspace::set_threads(int threads) {
+  if (threads > 0) {
+    impl_->tuner.reset();
+    impl_->threads = threads;
+  } else {
+    impl_->tuner.emplace(hardware_threads());
+    impl_->threads = impl_->tuner->threads();
+  }
+}
 int Workspace::threads() const { return impl_->threads; }
+bool Workspace::adaptive_threads() const { return impl_->tuner.has_value(); }
 
 namespace {
 template <class V>

@@ -1,6 +1,7 @@
 // The step's stages at a state (neighbours, metrics, control, stop) and the step loop with
 // its certification; step.hpp tells the order, src/integrate.cpp proposes and commits.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -374,7 +375,10 @@ void refresh(const Model& model, State& st, Workspace& workspace) {
   st.control = control;
 }
 
-bool step(const Model& model, State& st, Workspace& workspace) {
+namespace {
+
+// one step on ws.threads threads (step() below chooses them)
+bool take_step(const Model& model, State& st, Workspace& workspace) {
   refresh(model, st, workspace);
   if (st.stopped()) return false;
   Workspace::Impl& ws = workspace.impl();
@@ -416,6 +420,19 @@ bool step(const Model& model, State& st, Workspace& workspace) {
   commit(model, st, ws, h);
   evaluate(model, st, ws);
   return true;
+}
+
+}  // namespace
+
+bool step(const Model& model, State& st, Workspace& workspace) {
+  Workspace::Impl& ws = workspace.impl();
+  if (!ws.tuner) return take_step(model, st, workspace);
+  ws.threads = ws.tuner->threads();
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool stepped = take_step(model, st, workspace);
+  ws.tuner->record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                   static_cast<double>(model.scenario().N()));
+  return stepped;
 }
 
 AgentOutcome outcome_of(const Scenario& sc, const State& st, std::size_t i) {

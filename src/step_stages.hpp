@@ -6,12 +6,14 @@
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "ftnav/step.hpp"
 #include "neighbors.hpp"
 #include "step_check.hpp"
+#include "thread_tuner.hpp"
 
 namespace ftnav {
 
@@ -34,6 +36,7 @@ struct CommitTally {                 ///< the commit stage
 
 struct Workspace::Impl {
   int threads = 1;                     ///< OpenMP threads of a step, >= 1
+  std::optional<ThreadTuner> tuner;    ///< set_threads(0): chooses `threads` before each step
   UniformGrid grid;                    ///< all agents at the state last evaluated
   bool grid_built = false;             ///< the static agents' layer is sorted (once per run)
   const State* indexed = nullptr;      ///< the state the grid indexes, at

@@ -426,7 +426,7 @@ TEST(CliResources, AThreadCountBeyondTheBoundIsRefused) {
   TempDir dir("resources");
   const CliResult r = dir.ftnav("run circle-4 --threads 100000000 --quiet --out o");
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_EQ(r.err, "error: command line: --threads: must be in [1, 1024] (0: all cores)\n");
+  EXPECT_EQ(r.err, "error: command line: --threads: must be in [1, 1024] (0: adaptive)\n");
   EXPECT_FALSE(fs::exists(dir.work() / "o"));
 }
 

@@ -1,7 +1,8 @@
 // Threads do not change results (STYLE.md 3; Box2D's test_determinism.c): the final state of a
 // short run hashes to the same value for 1, 2 and 4 threads, for every controller that
 // `ftnav controllers` lists, in 2D (random-2000), 3D (random-500 in the ball) and on a ring
-// (circle-3000, whose agents the grid indexes in a sparse layer, built in parallel). Every
+// (circle-3000, whose agents the grid indexes in a sparse layer, built in parallel), and for
+// the adaptive count (threads 0) and a count that changes at every step. Every
 // per-agent array the run keeps is compared bit for bit, and so are the summary's counters.
 #include <gtest/gtest.h>
 
@@ -47,11 +48,16 @@ Scenario scenario_for(const std::string& name, int dimension, double steps) {
   return scenario_from_json(doc, "test " + name);
 }
 
+// threads 0: adaptive (src/thread_tuner.hpp, whatever counts it measures and takes); -1: a
+// different count at every step, 1, 2, 3, 4, 1, ... (what the adaptive count may do at worst)
 Outcome run(const Scenario& scenario, const std::string& controller, int threads) {
   Simulation sim(scenario, controller);
-  sim.set_threads(threads);
-  EXPECT_EQ(sim.threads(), threads);
-  while (sim.step()) {
+  sim.set_threads(threads >= 0 ? threads : 1);
+  if (threads > 0) EXPECT_EQ(sim.threads(), threads);
+  EXPECT_EQ(sim.adaptive_threads(), threads == 0);
+  for (;;) {
+    if (threads < 0) sim.set_threads(1 + static_cast<int>(sim.state().steps % 4));
+    if (!sim.step()) break;
   }
   Outcome o;
   Hash h;
@@ -102,8 +108,8 @@ TEST_P(SameForAnyThreadCount, FinalStateHashesEqual) {
   const Outcome one = run(scenario, controller, 1);
   ASSERT_GT(one.steps, 0);
   ASSERT_NE(one.x, scenario.start) << "the agents did not move: nothing was compared";
-  for (int threads : {2, 4}) {
-    SCOPED_TRACE(std::to_string(threads) + " threads");
+  for (int threads : {2, 4, 0, -1}) {
+    SCOPED_TRACE(threads > 0 ? std::to_string(threads) + " threads" : threads == 0 ? "adaptive" : "a count per step");
     const Outcome many = run(scenario, controller, threads);
     EXPECT_EQ(many.steps, one.steps);
     EXPECT_EQ(many.stop, one.stop);

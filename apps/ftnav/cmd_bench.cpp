@@ -161,7 +161,7 @@ Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, 
   const long placed = add_obstacle_edges(scenario, edges);
   Simulation sim(Model(std::move(scenario), controller, "command line"));
   sim.set_threads(threads);
-  Result r{family + "-N", dim, n, controller, sim.threads(), seed, 0, 0, 0, 0, 0, 0, ""};
+  Result r{family + "-N", dim, n, controller, threads > 0 ? threads : 0, seed, 0, 0, 0, 0, 0, 0, ""};
   r.edges = placed;
   for (long k = 0; k < a.warmup && sim.step(); ++k) {
   }
@@ -201,7 +201,7 @@ void bench(const BenchArgs& a) {
     if (n < 2 || n > 100000000) throw InputError("command line", "--sizes", "each N must be in [2, 1e8]");
   for (int t : a.threads)
     if (t < 0 || t > kMaxThreads)
-      throw InputError("command line", "--threads", "each must be in [1, " + std::to_string(kMaxThreads) + "] (0: all cores)");
+      throw InputError("command line", "--threads", "each must be in [1, " + std::to_string(kMaxThreads) + "] (0: adaptive)");
   for (int d : a.dimensions)
     if (d != 2 && d != 3) throw InputError("command line", "--dimensions", "must be 2 or 3");
   for (const auto& s : a.scenarios)
@@ -277,7 +277,7 @@ void add_bench_command(CLI::App& app) {
       ->default_str("lbf-paper,gradient,lbf,orca,cbf-qp,apf");
   cmd->add_option("--sizes", a->sizes, "agent counts N, comma-separated")->delimiter(',')
       ->default_str("1000,10000,100000");
-  cmd->add_option("--threads", a->threads, "thread counts, comma-separated; 0: all cores")->delimiter(',')
+  cmd->add_option("--threads", a->threads, "thread counts, comma-separated; 0: adaptive (as ftnav run's default)")->delimiter(',')
       ->default_str("0");
   cmd->add_option("--scenarios", a->scenarios,
                   "families: circle (circle-N), random (random-N, seed 1), rvo2-circle (RVO2's Circle at N "

@@ -30,7 +30,7 @@ struct RunArgs {
   std::string out;
   std::optional<long long> record_every;  // default: auto_record_every()
   std::string format = "csv";  // trajectory file: "csv" or "npy"
-  int threads = 0;             // OpenMP threads of the run; 0: all cores
+  int threads = 0;             // OpenMP threads of the run; 0: adaptive (src/thread_tuner.hpp)
   bool quiet = false;
   std::size_t max_memory = 0;  // [bytes] address-space limit of the run; 0: the machine's
   Overrides overrides;
@@ -133,7 +133,7 @@ void run(const RunArgs& a) {
   install_interrupt_handlers();  // first: no moment of the run is left to the default action
   if (a.record_every && *a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
   if (a.threads < 0 || a.threads > kMaxThreads)
-    throw InputError("command line", "--threads", "must be in [1, " + std::to_string(kMaxThreads) + "] (0: all cores)");
+    throw InputError("command line", "--threads", "must be in [1, " + std::to_string(kMaxThreads) + "] (0: adaptive)");
   if (a.max_memory > 0) {
     // below what the tool maps already (its libraries, OpenMP's threads) and room to read the
     // scenario, every allocation would fail: refused, not left to end in "out of memory"
@@ -204,7 +204,8 @@ void add_run_command(CLI::App& app) {
       ->default_val("csv");
   cmd->add_option("--threads", args->threads,
                   "threads of the simulation (OpenMP), at most " + std::to_string(kMaxThreads) +
-                      "; 0: all cores. Results do not depend on it")
+                      "; 0: adaptive, one to all cores, whichever is measured faster (on a busy machine one thread "
+                      "can be). Results do not depend on it")
       ->default_val(0);
   cmd->add_option("--max-memory", args->max_memory,
                   "address space the run may use (bytes; 512M, 4G); a scenario that needs more is refused "

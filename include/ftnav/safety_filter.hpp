@@ -29,7 +29,7 @@ struct SafetyFilterOptions {
   double r = 0.99;               ///< [m] the radius of an agent that gives none, > 0
   double kappa = 5.0;            ///< [1/s] clearance gain, > 0; a step uses min(kappa, 1 / dt)
   double clearance_radius = 0.0; ///< [m] crowd rows against agents closer than this; 0: 2 d_c
-  int threads = 1;               ///< OpenMP threads; 0: all cores
+  int threads = 1;               ///< OpenMP threads; 0: adaptive (one to all cores, measured per call)
 };
 
 /// What filter() did for one agent (the `fallback` array).

@@ -87,9 +87,11 @@ class Simulation {
   /// Settles and records the current state if it was not recorded yet.
   void finish_recording();
 
-  /// Threads of the per-agent stages and of the controller (OpenMP), >= 1; 0: all cores.
+  /// Threads of the per-agent stages and of the controller (OpenMP), >= 1; 0: adaptive, one to
+  /// all cores, whichever is measured faster (Workspace::set_threads).
   void set_threads(int threads) { workspace_.set_threads(threads); }
   int threads() const { return workspace_.threads(); }
+  bool adaptive_threads() const { return workspace_.adaptive_threads(); }
 
   /// Steps until the run stops. Calls recorder (if any; else the one set) at step 0, every
   /// record_every steps (0: never) and at the final state; calls progress (if any) after

@@ -51,10 +51,14 @@ class Workspace {
   Workspace(Workspace&&) noexcept;
   Workspace& operator=(Workspace&&) noexcept;
 
-  /// Threads of the per-agent stages and of the controller (OpenMP), >= 1; 0: all cores.
+  /// Threads of the per-agent stages and of the controller (OpenMP), >= 1; 0: adaptive, between
+  /// one and all cores, chosen by measuring the wall time per agent-step of each count now and
+  /// then (src/thread_tuner.hpp: on a busy machine all cores can be far slower than one).
   /// Default 1. The results are bit-identical for any count.
   void set_threads(int threads);
+  /// The count of the next step (with set_threads(0), the count chosen so far, >= 1).
   int threads() const;
+  bool adaptive_threads() const;
   /// Bytes of the arrays it holds (capacities): grids, trial states, scratch.
   std::size_t memory_bytes() const;
 
