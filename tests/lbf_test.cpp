@@ -384,6 +384,21 @@ TEST(LbfRun, SpeedLimitHolds) {
   EXPECT_EQ(m.control.speed_limited, r.control.speed_limited);
 }
 
+// Two agents 100 m apart, each 60 m from its goal, limited to 2 m/s: every step is a level-0
+// projection (nothing near) too fast for the limit, so the finite-time rate is given up in every
+// speed-limited agent-step, and each one counts as rate_relaxed (it was once not counted). The two
+// are a mutual nearest pair, solved together: the pair counts two agent-steps.
+TEST(LbfRun, RateGivenUpForTheSpeedLimitIsCounted) {
+  const Scenario s = load(R"({"R": 200, "dt": 0.01, "t_end": 5, "max_speed": 2, "fence": false,
+    "agents": [{"start": [-50, 0], "goal": [-50, 60]}, {"start": [50, 0], "goal": [50, -60]}]})");
+  const Summary r = run(s);
+  ASSERT_EQ(r.steps, 500);
+  EXPECT_EQ(r.control.speed_limited, 2 * (r.steps + 1));  // every evaluation, the first included
+  EXPECT_EQ(r.control.rate_relaxed, r.control.speed_limited);
+  EXPECT_EQ(r.control.barrier_relaxed, 0);
+  EXPECT_NEAR(r.max_speed, 2.0, 1e-9);
+}
+
 // (f) the neighbour velocity sensed one step late
 TEST(LbfRun, PreviousNeighbourVelocityRuns) {
   const Summary r = run(load("random-20-2", {"neighbor_velocity=previous"}));

@@ -264,6 +264,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     SmallVec w0 = r.v_nom, w(D);
     // the caller's nominal keeps the clearance rows only (levels 2 and 3): B is the caller's
     int level = memory[i].detour_left > 0.0 || o_.external_nominal ? 2 : 0;
+    bool rate_dropped = false;  // at level 0, for the speed limit
     for (;; ++level) {
       const int m = (level < 2 ? 2 : 1) + c;
       SmallRows A(m, D);
@@ -286,14 +287,18 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         if (!ok) w.setZero();  // cannot happen (0 is feasible at level 3); a guard
         const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
         if (limit[0] > 0.0 && w.norm() > limit[0]) {
-          if (level == 0) b(m - 1) = -hv;  // the hard rows: safety and clearance
+          if (level == 0) {  // the hard rows: safety and clearance; the rate is given up
+            b(m - 1) = -hv;
+            rate_dropped = true;
+          }
           ++stats.speed_limited;
           if (!limit_speed(A, b, w, D, limit)) ++stats.barrier_relaxed;
         }
         break;
       }
     }
-    count_level(level, memory[i].detour_left > 0.0, stats);
+    // a rate row dropped for the speed limit is given up as at level 1, and counted so
+    count_level(rate_dropped ? 1 : level, memory[i].detour_left > 0.0, stats);
     row<D>(v.data(), i) = w.template head<D>();
   }
 
@@ -309,6 +314,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     w0 << ri.v_nom, rj.v_nom;
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
     int level = detour || o_.external_nominal ? 2 : 0;
+    bool rate_dropped = false;  // at level 0, for the speed limit
     for (;; ++level) {
       // rows: clearance of the pair, crowd rows of each, then (agents not at their goal) each
       // agent's barrier row
@@ -350,15 +356,18 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
         if ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
             (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1])) {
-          if (level == 0) bm.tail(m - hard).setZero();
-          ++stats.speed_limited;
+          if (level == 0 && m > hard) {  // the rates are given up: B non-increasing stays hard
+            bm.tail(m - hard).setZero();
+            rate_dropped = true;
+          }
+          stats.speed_limited += 2;  // both agents' velocities move to the limit together
           if (!limit_speed(Am, bm, w, D, limit)) ++stats.barrier_relaxed;
         }
         break;
       }
     }
-    count_level(level, detour, stats);
-    count_level(level, detour, stats);
+    count_level(rate_dropped && ri.b.e2 > 0.0 ? 1 : level, detour, stats);
+    count_level(rate_dropped && rj.b.e2 > 0.0 ? 1 : level, detour, stats);
     row<D>(v.data(), i) = w.template head<D>();
     row<D>(v.data(), j) = w.template tail<D>();
     if (ri.b.e2 == 0.0) row<D>(v.data(), i).setZero();
