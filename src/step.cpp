@@ -114,6 +114,9 @@ bool owns(const Workspace::Impl& ws, std::size_t n, std::size_t i, std::size_t j
 // static) that is within r = reach + tau of the segment: samples of the segment every h <= r
 // cover it with radius sqrt(r^2 + h^2 / 4). Fast agents j (at most kFastBrute) are taken pair
 // by pair. Calls f(j) once for every candidate j; the caller tests the pair exactly.
+// a grid query of the segment search costs about this many agents' exact tests
+constexpr double kSampleCost = 32.0;
+
 template <class F>
 void fast_candidates(const Scenario& s, const State& st, const Workspace::Impl& ws, std::size_t i, double reach, double tau,
                      F&& f) {
@@ -121,7 +124,18 @@ void fast_candidates(const Scenario& s, const State& st, const Workspace::Impl& 
   thread_local std::vector<std::size_t> found;
   found.clear();
   const double L = ws.step_length[i], r = reach + tau;
-  const auto K = static_cast<std::size_t>(std::ceil(L / r));
+  // samples of the segment, each a grid query; a segment longer than the whole swarm's worth
+  // of them (an agent that diverges: kilometres per step, or 1e300 m) takes every agent instead
+  const double samples = std::ceil(L / r);
+  const std::size_t all = n + s.M();
+  if (!(samples * kSampleCost < static_cast<double>(all))) {
+    for (std::size_t j = 0; j < all; ++j)
+      if (j != i && (j >= n || ws.step_length[j] <= tau)) f(j);
+    for (const std::size_t j : ws.fast)
+      if (j != i) f(j);
+    return;
+  }
+  const auto K = static_cast<std::size_t>(samples);
   const double h = L / static_cast<double>(K), radius = std::sqrt(r * r + 0.25 * h * h);
   double p[3];
   for (std::size_t k = 0; k <= K; ++k) {

@@ -72,7 +72,7 @@ TEST(WithinStep, PairsThatStayClearDuringTheStepAreNotCounted) {
 // slow agents and the segment search of fast ones (src/step.cpp, fast_candidates).
 class Scatter final : public Controller {
  public:
-  explicit Scatter(double fast) : fast_(fast) {}
+  Scatter(double fast, double scale) : fast_(fast), scale_(scale) {}
   std::string_view name() const override { return "test-scatter"; }
   bool uses_barrier() const override { return false; }
   void compute(const ControlInput& in, ControllerWorkspace*, std::span<double> v, ControlStats&) const override {
@@ -80,20 +80,23 @@ class Scatter final : public Controller {
       std::mt19937_64 rng(i);
       std::uniform_real_distribution<double> u(0.0, 1.0);
       const bool fast = u(rng) < fast_;
-      const double speed = fast ? 50.0 + 450.0 * u(rng) : 5.0 * u(rng), a = 2.0 * std::acos(-1.0) * u(rng);
+      const double speed = fast ? (50.0 + 450.0 * u(rng)) * scale_ : 5.0 * u(rng), a = 2.0 * std::acos(-1.0) * u(rng);
       v[2 * i] = speed * std::cos(a);
       v[2 * i + 1] = speed * std::sin(a);
     }
   }
 
  private:
-  double fast_;
+  double fast_, scale_;
 };
 
 const bool scatter_registered = [] {
   register_controller({"test-scatter", "fixed random velocities (tests/within_step_test.cpp)",
-                       {OptionSpec::number("fast", "0.1", 0.0, 1.0, "share of fast agents")},
-                       [](const Scenario&, const OptionReader& o) { return std::make_unique<Scatter>(o.number("fast", 0.1)); }});
+                       {OptionSpec::number("fast", "0.1", 0.0, 1.0, "share of fast agents"),
+                        OptionSpec::number("scale", "1", 1.0, 1e300, "fast agents' speed factor")},
+                       [](const Scenario&, const OptionReader& o) {
+                         return std::make_unique<Scatter>(o.number("fast", 0.1), o.number("scale", 1.0));
+                       }});
   return true;
 }();
 
@@ -135,10 +138,10 @@ std::pair<long long, long long> brute_force(const Scenario& s, const std::vector
   return {below, contact};
 }
 
-void expect_counts_as_brute_force(double fast, std::size_t n) {
+void expect_counts_as_brute_force(double fast, std::size_t n, double scale = 1.0) {
   (void)scatter_registered;
   nlohmann::json doc = {{"name", "scatter"}, {"R", 60}, {"dt", 0.1}, {"t_end", 0.5}, {"controller", "test-scatter"},
-                        {"fence", false}, {"options", {{"fast", fast}}},
+                        {"fence", false}, {"options", {{"fast", fast}, {"scale", scale}}},
                         {"generator", {{"type", "random"}, {"count", n}, {"radius", {0.5, 1.2}}}}, {"seed", 3},
                         {"static_agents", {{{"position", {0, 0}}, {"radius", 1.5}}, {{"position", {20, -10}}}}}};
   Simulation sim(scenario_from_json(doc, "within_step_test"));
@@ -161,6 +164,11 @@ TEST(WithinStep, MostlyFastAgentsAreCountedAsByBruteForce) { expect_counts_as_br
 TEST(WithinStep, MoreFastAgentsThanThePairwiseBoundAreCountedAsByBruteForce) {
   expect_counts_as_brute_force(1.0, 1200);
 }
+
+// agents that diverge (steps of 5e8 to 5e9 m: the paper's law among obstacles without a workspace
+// bound): their segments cross the swarm's grid billions of cells long, and every agent is
+// taken instead of a query per cell (a run of lbf-paper on rvo2-blocks once took minutes per step)
+TEST(WithinStep, StepsOfBillionsOfMetresAreCountedAsByBruteForce) { expect_counts_as_brute_force(0.05, 400, 1e8); }
 
 }  // namespace
 }  // namespace ftnav
