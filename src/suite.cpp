@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <numbers>
 #include <sstream>
 #include <thread>
 
@@ -30,6 +31,41 @@ std::vector<SuiteCase> seeds(const std::string& group, const std::string& family
   std::vector<SuiteCase> out;
   for (int s = 1; s <= count; ++s) out.push_back(with(group, family + "-" + std::to_string(s), settings));
   return out;
+}
+
+// The matched suite's cases at the speed limit v [m/s] for every agent. At 5 m/s they are the
+// scenarios' own t_end and dt; at a lower limit both grow by 5 / v, so that a case takes as many
+// steps and every agent moves as far per step (at most 1 cm on random-N) at every speed.
+std::vector<SuiteCase> matched_at(double v) {
+  const double f = 5.0 / v;
+  std::ostringstream speed;
+  speed << v;
+  const std::string at = ", " + speed.str() + " m/s";
+  // the settings of a case whose t_end and dt are t_end5 and dt5 at 5 m/s (the scenario's own
+  // t_end is 60 s, its dt dt5), after `more`
+  auto limited = [&](double t_end5, double dt5, std::vector<std::string> more) {
+    auto text = [](double x) {
+      std::ostringstream o;
+      o.precision(15);
+      o << x;
+      return o.str();
+    };
+    if (t_end5 * f != 60.0) more.push_back("t_end=" + text(t_end5 * f));
+    more.push_back("max_speed=" + speed.str());
+    if (v != 5.0) more.push_back("dt=" + text(dt5 * f));
+    return more;
+  };
+  std::vector<SuiteCase> c = seeds("random-20" + at, "random-20", 100, limited(60, 2e-3, {}));
+  for (int n : {8, 16, 32, 64, 128, 256}) {
+    // circle-N's radius (src/builtin.cpp): 49 m, or more where N agents need it; t_end grows with it
+    const double radius = std::max(49.0, 1.5 * 2.0 / (2.0 * std::sin(std::numbers::pi / n)));
+    const double t_end5 = std::ceil(60.0 * radius / 49.0);
+    c.push_back(with("circle-" + std::to_string(n) + at, "circle-" + std::to_string(n), limited(t_end5, 1e-3, {})));
+  }
+  for (auto& x : seeds("dense-200" + at, "random-200", 10, limited(120, 2e-3, {"R=98"}))) c.push_back(std::move(x));
+  for (auto& x : seeds("dense-400" + at, "random-400", 5, limited(180, 2e-3, {"R=98"}))) c.push_back(std::move(x));
+  for (auto& x : seeds("random-3d-20" + at, "random-20", 20, limited(60, 2e-3, {"dimension=3"}))) c.push_back(std::move(x));
+  return c;
 }
 
 struct SuiteDef {
@@ -65,13 +101,13 @@ const std::vector<SuiteDef>& definitions() {
        [] { return seeds("dense-200", "random-200", 10, {"R=98", "t_end=120"}); }},
       {"random-3d", "20 random agents in a ball of radius 98 (3D), seeds 1-50",
        [] { return seeds("random-3d-20", "random-20", 50, {"dimension=3"}); }},
-      {"matched", "random-20 (seeds 1-100), circle-8..64 and dense-200 (seeds 1-10) with one speed "
-                  "limit for all, max_speed = 5 m/s: for lbf, orca, cbf-qp and apf (the paper's laws have none)",
+      {"matched", "one speed limit for all, at 5, 2 and 1 m/s: random-20 (seeds 1-100), circle-8..256, "
+                  "dense-200 (seeds 1-10), dense-400 (seeds 1-5) and random-3d-20 (seeds 1-20); for lbf, "
+                  "orca, cbf-qp and apf (the paper's laws have none)",
        [] {
-         std::vector<SuiteCase> c = seeds("random-20, 5 m/s", "random-20", 100, {"max_speed=5"});
-         for (int n : {8, 16, 32, 64})
-           c.push_back(with("circle-" + std::to_string(n) + ", 5 m/s", "circle-" + std::to_string(n), {"max_speed=5"}));
-         for (auto& x : seeds("dense-200, 5 m/s", "random-200", 10, {"R=98", "t_end=120", "max_speed=5"})) c.push_back(x);
+         std::vector<SuiteCase> c;
+         for (double v : {5.0, 2.0, 1.0})
+           for (auto& x : matched_at(v)) c.push_back(std::move(x));
          return c;
        }},
       {"obstacles", "among obstacles: rvo2-blocks, rvo2-roadmap, doorway-10, doorway-40, corridor-40, "

@@ -74,6 +74,45 @@ TEST(Suites, AllIsTheOthersTogether) {
   EXPECT_EQ(suite_cases("random-20").size(), 100u);
 }
 
+// matched: at 5 m/s the cases of its first version (their settings as they were, so results stay
+// comparable), and at 2 and 1 m/s the same cases with t_end and dt 5 / v times theirs: as many
+// steps, as far per step at full speed
+TEST(Suites, MatchedScalesTimeWithTheSpeedLimit) {
+  std::map<std::string, Scenario> at;  // by group|scenario
+  std::map<std::string, std::string> settings;
+  for (const SuiteCase& c : suite_cases("matched")) {
+    at.emplace(c.group + "|" + c.scenario, resolve_scenario(c.scenario, c.overrides));
+    settings[c.group + "|" + c.scenario] = describe(c.overrides);
+  }
+  EXPECT_EQ(at.size(), 3u * (100 + 6 + 10 + 5 + 20));
+  EXPECT_EQ(settings.at("random-20, 5 m/s|random-20-7"), "max_speed=5");
+  EXPECT_EQ(settings.at("circle-64, 5 m/s|circle-64"), "max_speed=5");
+  EXPECT_EQ(settings.at("dense-200, 5 m/s|random-200-3"), "R=98 t_end=120 max_speed=5");
+  for (const char* group : {"random-20", "circle-32", "circle-256", "dense-200", "dense-400", "random-3d-20"}) {
+    const std::string name = std::string(group).starts_with("random-20") || std::string(group).starts_with("random-3d")
+                                 ? "random-20-2"
+                             : std::string(group).starts_with("circle") ? std::string(group)
+                             : std::string(group) == "dense-200"       ? "random-200-2"
+                                                                        : "random-400-2";
+    const Scenario& fast = at.at(std::string(group) + ", 5 m/s|" + name);
+    EXPECT_EQ(fast.speed_limit(0, 0.0), 5.0) << group;
+    for (double v : {2.0, 1.0}) {
+      std::ostringstream key;
+      key << group << ", " << v << " m/s|" << name;
+      const Scenario& slow = at.at(key.str());
+      EXPECT_EQ(slow.speed_limit(0, 0.0), v) << key.str();
+      EXPECT_NEAR(slow.params.t_end, fast.params.t_end * 5.0 / v, 1e-9) << key.str();
+      EXPECT_NEAR(slow.params.dt, fast.params.dt * 5.0 / v, 1e-15) << key.str();
+      EXPECT_EQ(slow.start, fast.start) << key.str();
+      EXPECT_EQ(slow.dimension, fast.dimension) << key.str();
+    }
+  }
+  EXPECT_EQ(at.at("dense-400, 1 m/s|random-400-5").N(), 400u);
+  EXPECT_EQ(at.at("dense-400, 1 m/s|random-400-5").R, 98.0);
+  EXPECT_EQ(at.at("random-3d-20, 2 m/s|random-20-20").dimension, 3);
+  EXPECT_GT(at.at("circle-256, 5 m/s|circle-256").params.t_end, 60.0);  // its circle is 122 m
+}
+
 TEST(Suites, AnUnknownNameGetsTheNearest) {
   auto error_of = [](const std::string& name) {
     try {
