@@ -23,7 +23,12 @@ for part in results matched obstacles; do
   has "$part" || continue
   dir=docs/results
   [ "$part" = results ] || dir=docs/results/$part
-  { echo "$machine"; echo; cat "$dir/table.md"; } > "$dir/README-table.md"
+  if [ "$part" = matched ]; then
+    # one line per case and limit, a cell per controller (the full table: docs/results/matched/table.md)
+    { echo "$machine"; echo; /usr/bin/python3 scripts/matched-pivot.py "$dir/table.csv"; } > "$dir/README-table.md"
+  else
+    { echo "$machine"; echo; cat "$dir/table.md"; } > "$dir/README-table.md"
+  fi
   /usr/bin/python3 - "$part" "$dir/README-table.md" <<'PY'
 import re, sys
 part, table = sys.argv[1], open(sys.argv[2]).read()
