@@ -22,14 +22,15 @@ struct RunResult {
   VerifyReport verify;
 };
 
-// `ftnav run NAME --controller C EXTRA` into a fresh directory, its summary and verify's report
+// `ftnav run NAME --controller C EXTRA` into a fresh directory, every step recorded (verify judges the
+// frames), its summary and verify's report
 RunResult run(const std::string& name, const std::string& controller, const std::string& extra = "") {
   test::TempDir dir("world-run");
-  std::string args = "run " + test::shell_quote(name) + " --out r --quiet --controller " + controller + " " + extra;
+  std::string args = "run " + test::shell_quote(name) + " --out r --quiet --record-every 1 --controller " + controller + " " + extra;
   if (name.ends_with(".json")) {
     // the file is the name's text: written into the directory first
     test::write_text(dir.work() / "w.json", name.substr(0, name.size() - 5));
-    args = "run w.json --out r --quiet --controller " + controller + " " + extra;
+    args = "run w.json --out r --quiet --record-every 1 --controller " + controller + " " + extra;
   }
   const test::CliResult r = dir.ftnav(args);
   EXPECT_EQ(r.exit_code, 0) << r.err;
