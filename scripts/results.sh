@@ -4,7 +4,7 @@
 # the speed-limited controllers at one speed limit (ftnav suite matched) into
 # docs/results/matched/ and between the matched markers; then every controller among obstacles
 # (ftnav suite obstacles) into docs/results/obstacles/ and between the obstacles markers.
-# Takes about 30 minutes on 2 cores. Usage: scripts/results.sh [CONTROLLERS] [PARTS]
+# Takes about 40 minutes on 2 cores (the matched part 20). Usage: scripts/results.sh [CONTROLLERS] [PARTS]
 # (PARTS: a comma-separated subset of results,matched,obstacles; default all three)
 set -euo pipefail
 cd "$(dirname "$0")/.."
