@@ -25,7 +25,6 @@
 #include "ftnav/safety_filter.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -461,10 +460,11 @@ void SafetyFilter::filter(std::span<const double> x, std::span<const double> v_d
   std::optional<ThreadTuner>& tuner = impl_->tuner;
   if (impl_->o.threads == 0 && !tuner) tuner.emplace(hardware_threads());
   const ScopedThreads threads(tuner ? tuner->threads() : impl_->o.threads);
-  const auto t0 = std::chrono::steady_clock::now();
-  with_dimension(impl_->o.dimension, [&](auto d) { impl_->run<decltype(d)::value>(x, v_desired, dt, radius, v_safe, fallback); });
-  if (tuner)
-    tuner->record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), static_cast<double>(n));
+  auto run = [&] {
+    with_dimension(impl_->o.dimension, [&](auto d) { impl_->run<decltype(d)::value>(x, v_desired, dt, radius, v_safe, fallback); });
+  };
+  if (tuner) tuner->measure(static_cast<double>(n), run);
+  else run();
 }
 
 std::vector<Obstacle> obstacles_from_json(const nlohmann::json& obstacles, int dimension, const std::string& source) {

@@ -1,7 +1,6 @@
 // The step's stages at a state (neighbours, metrics, control, stop) and the step loop with
 // its certification; step.hpp tells the order, src/integrate.cpp proposes and commits.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -121,33 +120,32 @@ template <class F>
 void fast_candidates(const Scenario& s, const State& st, const Workspace::Impl& ws, std::size_t i, double reach, double tau,
                      F&& f) {
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
-  thread_local std::vector<std::size_t> found;
-  found.clear();
   const double L = ws.step_length[i], r = reach + tau;
+  auto slow = [&](std::size_t j) { return j != i && (j >= n || ws.step_length[j] <= tau); };
   // samples of the segment, each a grid query; a segment longer than the whole swarm's worth
   // of them (an agent that diverges: kilometres per step, or 1e300 m) takes every agent instead
   const double samples = std::ceil(L / r);
   const std::size_t all = n + s.M();
   if (!(samples * kSampleCost < static_cast<double>(all))) {
     for (std::size_t j = 0; j < all; ++j)
-      if (j != i && (j >= n || ws.step_length[j] <= tau)) f(j);
-    for (const std::size_t j : ws.fast)
-      if (j != i) f(j);
-    return;
+      if (slow(j)) f(j);
+  } else {
+    thread_local std::vector<std::size_t> found;
+    found.clear();
+    const auto K = static_cast<std::size_t>(samples);
+    const double h = L / static_cast<double>(K), radius = std::sqrt(r * r + 0.25 * h * h);
+    double p[3];
+    for (std::size_t k = 0; k <= K; ++k) {
+      const double a = static_cast<double>(k) / static_cast<double>(K);
+      for (std::size_t c = 0; c < dim; ++c) p[c] = ws.x_new[i * dim + c] + a * (st.x[i * dim + c] - ws.x_new[i * dim + c]);
+      ws.grid.for_each_within(p, radius, [&](std::size_t j, double) {
+        if (slow(j)) found.push_back(j);
+      });
+    }
+    std::sort(found.begin(), found.end());
+    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (const std::size_t j : found) f(j);
   }
-  const auto K = static_cast<std::size_t>(samples);
-  const double h = L / static_cast<double>(K), radius = std::sqrt(r * r + 0.25 * h * h);
-  double p[3];
-  for (std::size_t k = 0; k <= K; ++k) {
-    const double a = static_cast<double>(k) / static_cast<double>(K);
-    for (std::size_t c = 0; c < dim; ++c) p[c] = ws.x_new[i * dim + c] + a * (st.x[i * dim + c] - ws.x_new[i * dim + c]);
-    ws.grid.for_each_within(p, radius, [&](std::size_t j, double) {
-      if (j != i && (j >= n || ws.step_length[j] <= tau)) found.push_back(j);
-    });
-  }
-  std::sort(found.begin(), found.end());
-  found.erase(std::unique(found.begin(), found.end()), found.end());
-  for (const std::size_t j : found) f(j);
   for (const std::size_t j : ws.fast)
     if (j != i) f(j);
 }
@@ -442,10 +440,8 @@ bool step(const Model& model, State& st, Workspace& workspace) {
   Workspace::Impl& ws = workspace.impl();
   if (!ws.tuner) return take_step(model, st, workspace);
   ws.threads = ws.tuner->threads();
-  const auto t0 = std::chrono::steady_clock::now();
-  const bool stepped = take_step(model, st, workspace);
-  ws.tuner->record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                   static_cast<double>(model.scenario().N()));
+  bool stepped = false;
+  ws.tuner->measure(static_cast<double>(model.scenario().N()), [&] { stepped = take_step(model, st, workspace); });
   return stepped;
 }
 

@@ -4,7 +4,6 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
-#include <numbers>
 #include <sstream>
 #include <thread>
 
@@ -57,10 +56,11 @@ std::vector<SuiteCase> matched_at(double v) {
   };
   std::vector<SuiteCase> c = seeds("random-20" + at, "random-20", 100, limited(60, 2e-3, {}));
   for (int n : {8, 16, 32, 64, 128, 256}) {
-    // circle-N's radius (src/builtin.cpp): 49 m, or more where N agents need it; t_end grows with it
-    const double radius = std::max(49.0, 1.5 * 2.0 / (2.0 * std::sin(std::numbers::pi / n)));
+    // circle-N's radius: 49 m, or more where N agents need it (builtin.cpp); t_end grows with it
+    const std::string name = "circle-" + std::to_string(n);
+    const double radius = builtin_document(name)->at("generator").at("radius").get<double>();
     const double t_end5 = std::ceil(60.0 * radius / 49.0);
-    c.push_back(with("circle-" + std::to_string(n) + at, "circle-" + std::to_string(n), limited(t_end5, 1e-3, {})));
+    c.push_back(with(name + at, name, limited(t_end5, 1e-3, {})));
   }
   for (auto& x : seeds("dense-200" + at, "random-200", 10, limited(120, 2e-3, {"R=98"}))) c.push_back(std::move(x));
   for (auto& x : seeds("dense-400" + at, "random-400", 5, limited(180, 2e-3, {"R=98"}))) c.push_back(std::move(x));

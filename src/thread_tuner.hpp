@@ -18,6 +18,7 @@
 #pragma once
 
 #include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <vector>
 
@@ -42,6 +43,15 @@ class ThreadTuner {
   int threads() const { return ladder_[trying_]; }
   /// The count chosen so far (the one in use between probes).
   int chosen() const { return ladder_[at_]; }
+
+  /// Runs f() (a step, a filter call) on threads() threads as the caller set them, and records
+  /// its wall time as the work of `agents` agents.
+  template <class F>
+  void measure(double agents, F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    record(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), agents);
+  }
 
   /// After a step of `seconds` wall time that moved `agents` agents.
   void record(double seconds, double agents) {

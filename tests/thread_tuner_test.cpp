@@ -70,7 +70,9 @@ TEST(ThreadTuner, FollowsAChangeOfLoad) {
     const double seconds = cost(tuner.threads(), wall) * 2000;
     wall += seconds;
     tuner.record(seconds, 2000);
-    if (wall < 30.0 && wall > 1.0) EXPECT_EQ(tuner.chosen(), 1) << wall;
+    if (wall < 30.0 && wall > 1.0) {
+      EXPECT_EQ(tuner.chosen(), 1) << wall;
+    }
     was_one = was_one || tuner.chosen() == 1;
     if (wall > 30.0 && back_at < 0 && tuner.chosen() == 2) back_at = wall;
   }

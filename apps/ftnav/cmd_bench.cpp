@@ -36,6 +36,7 @@
 #include "ftnav/output.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "ftnav/suite.hpp"
 
 #ifndef FTNAV_VERSION
 #define FTNAV_VERSION "unknown"
@@ -161,7 +162,7 @@ Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, 
   const long placed = add_obstacle_edges(scenario, edges);
   Simulation sim(Model(std::move(scenario), controller, "command line"));
   sim.set_threads(threads);
-  Result r{family + "-N", dim, n, controller, threads > 0 ? threads : 0, seed, 0, 0, 0, 0, 0, 0, ""};
+  Result r{family + "-N", dim, n, controller, threads, seed, 0, 0, 0, 0, 0, 0, ""};
   r.edges = placed;
   for (long k = 0; k < a.warmup && sim.step(); ++k) {
   }
@@ -208,14 +209,12 @@ void bench(const BenchArgs& a) {
     if (s != "circle" && s != "random" && s != "rvo2-circle")
       throw InputError("command line", "--scenarios",
                        "\"" + s + "\" is not one of \"circle\", \"random\", \"rvo2-circle\"");
-  {
-    // every controller and setting checked before the first case is timed
-    Overrides o;
-    o.settings = a.settings;
-    for (const auto& family : a.scenarios) {
-      const Scenario probe = resolve_scenario(family + "-4", o);
-      for (const auto& c : a.controllers) (void)Model(probe, c, "command line");
-    }
+  Overrides given;  // --set, for every case
+  given.settings = a.settings;
+  // every controller and setting checked before the first case is timed
+  for (const auto& family : a.scenarios) {
+    const Scenario probe = resolve_scenario(family + "-4", given);
+    for (const auto& c : a.controllers) (void)Model(probe, c, "command line");
   }
 
   utsname u{};
@@ -231,8 +230,7 @@ void bench(const BenchArgs& a) {
                 "controller",
                 "threads", "agent-steps/s", "(min..max)", "ns/agent-st", "cpu ns/a-st", "state B/ag", "rss B/ag");
   }
-  std::string settings;  // the --set of every case, in the CSV: what work each row is
-  for (const auto& x : a.settings) settings += (settings.empty() ? "" : " ") + x;
+  const std::string settings = describe(given);  // the --set of every case, in the CSV: what work each row is
   std::ostringstream csv;
   csv << "version,compiler,flags,host,cpu,scenario,dimension,N,obstacle_edges,controller,threads,seed,warmup,steps,"
          "repeats,"
