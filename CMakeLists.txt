@@ -14,10 +14,19 @@ option(FTNAV_BUILD_TESTS "Build the tests" ON)
 option(FTNAV_BUILD_APPS "Build the ftnav command-line tool" ON)
 option(FTNAV_BUILD_BENCH "Build the Google Benchmark target ftnav_bench (bench/)" ON)
 option(FTNAV_BUILD_PYTHON "Build the Python module _ftnav (pybind11) and its tests" ON)
+option(FTNAV_MPI "Spread `ftnav suite` over MPI ranks (mpirun) when Open MPI is found" ON)
 option(FTNAV_BUILD_FUZZ "Build the libFuzzer targets over the scenario reader, --set and verify (clang only; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+
+# Open MPI for `mpirun -np K ftnav suite` (src/mpi/, docs/scale-out.md): FTNAV_HAVE_MPI when found
+set(FTNAV_HAVE_MPI OFF)
+if(FTNAV_MPI)
+  set(MPI_CXX_SKIP_MPICXX ON)  # the C API only, not the deprecated C++ bindings
+  find_package(MPI COMPONENTS CXX)
+  set(FTNAV_HAVE_MPI ${MPI_CXX_FOUND})
+endif()
 
 include(GNUInstallDirs)
 include(cmake/python_install_dir.cmake)  # FTNAV_PYTHON_INSTALL_DIR (python/, apps/)

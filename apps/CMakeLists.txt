@@ -11,7 +11,7 @@ add_executable(ftnav
 # where `ftnav plot` and `ftnav view` find the Python package (cmd_plot.cpp)
 set_source_files_properties(ftnav/cmd_plot.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTNAV_PYTHON_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}/python\";FTNAV_PYTHON_BUILD_DIR=\"${PROJECT_BINARY_DIR}/python\";FTNAV_PYTHON_INSTALL_DIR=\"${FTNAV_PYTHON_INSTALL_DIR}\"")
-target_link_libraries(ftnav PRIVATE ftnav::ftnav CLI11::CLI11)
+target_link_libraries(ftnav PRIVATE ftnav::ftnav ftnav_cluster CLI11::CLI11)
 target_compile_options(ftnav PRIVATE -Wall -Wextra -Wpedantic)
 install(TARGETS ftnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # what `ftnav bench` prints beside its figures (cmd_bench.cpp): version, build type and flags

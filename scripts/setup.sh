@@ -11,6 +11,9 @@ packages+=(clang-14 libclang-rt-14-dev)
 # `pip install .` (ctest python_pip_install): a venv (its pip and setuptools come from
 # python3.11-venv's bundled wheels), setuptools' backend and bdist_wheel
 packages+=(python3-venv python3-setuptools python3-wheel)
+# `mpirun -np K ftnav suite` and its tests (tests/mpi/, docs/scale-out.md); FTNAV_NO_MPI=1 leaves
+# them out (the build is then for one process, and the MPI tests check only that)
+[ "${FTNAV_NO_MPI:-0}" = 1 ] || packages+=(libopenmpi-dev openmpi-bin)
 # the viewer's browser test and the optional animation export
 [ "${FTNAV_NO_BROWSER:-0}" = 1 ] || packages+=(chromium)
 missing=()

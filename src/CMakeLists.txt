@@ -34,6 +34,7 @@ add_library(ftnav_core
   obstacle_grid.cpp
   obstacle_map.cpp
   output.cpp
+  pack.cpp
   resolve.cpp
   routing.cpp
   run_dir.cpp
@@ -74,3 +75,21 @@ target_compile_options(ftnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict
 install(TARGETS ftnav_core EXPORT ftnavTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# The processes of one command (mpi/cluster.hpp): MPI ranks in a build with Open MPI, else a
+# world of one. Apart from the library, so that it and the Python module never load MPI.
+if(FTNAV_HAVE_MPI)  # the top CMakeLists.txt looked for it
+  add_library(ftnav_cluster STATIC mpi/cluster_mpi.cpp)
+  target_link_libraries(ftnav_cluster PUBLIC ftnav_core PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(ftnav_cluster PUBLIC FTNAV_HAVE_MPI=1)
+  message(STATUS "ftnav: MPI ${MPI_CXX_VERSION}: mpirun -np K ftnav suite spreads over ranks")
+else()
+  add_library(ftnav_cluster STATIC mpi/cluster_single.cpp)
+  target_link_libraries(ftnav_cluster PUBLIC ftnav_core)
+  target_compile_definitions(ftnav_cluster PUBLIC FTNAV_HAVE_MPI=0)
+  if(FTNAV_MPI)
+    message(STATUS "ftnav: Open MPI not found (apt-get install libopenmpi-dev openmpi-bin): built for one process")
+  endif()
+endif()
+target_include_directories(ftnav_cluster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(ftnav_cluster PRIVATE -Wall -Wextra -Wpedantic)

@@ -146,7 +146,9 @@ std::string num(double x, int precision = 4) {
   return o.str();
 }
 
-CaseResult run_one(const SuiteCase& c, const std::string& controller) {
+}  // namespace
+
+CaseResult run_case(const SuiteCase& c, const std::string& controller) {
   Scenario scenario = resolve_scenario(c.scenario, c.overrides);
   CaseResult r{c, controller, {}, {}};
   const std::size_t dim = static_cast<std::size_t>(scenario.dimension);
@@ -162,7 +164,6 @@ CaseResult run_one(const SuiteCase& c, const std::string& controller) {
   return r;
 }
 
-}  // namespace
 
 std::vector<SuiteInfo> suites() {
   std::vector<SuiteInfo> out;
@@ -182,14 +183,17 @@ std::vector<SuiteCase> suite_cases(const std::string& name) {
                        (hint.empty() ? " (see: ftnav suite --list)" : " (did you mean \"" + hint + "\"?)"));
 }
 
-std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
-                                  const std::vector<std::string>& controllers, unsigned jobs,
-                                  const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
-  // check every case and controller before running any: bad input fails fast
+void check_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers) {
   for (const auto& c : cases) {
     const Scenario sc = resolve_scenario(c.scenario, c.overrides);
     for (const auto& name : controllers) Model(sc, name, "command line");
   }
+}
+
+std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
+                                  const std::vector<std::string>& controllers, unsigned jobs,
+                                  const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
+  check_suite(cases, controllers);
   const std::size_t total = cases.size() * controllers.size();
   std::vector<CaseResult> results(total);
   if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
@@ -201,7 +205,7 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
     for (std::size_t k; (k = next++) < total;) {
       try {
         // controllers vary fastest: the table's rows fill evenly as it runs
-        results[k] = run_one(cases[k / controllers.size()], controllers[k % controllers.size()]);
+        results[k] = run_case(cases[k / controllers.size()], controllers[k % controllers.size()]);
       } catch (...) {
         std::lock_guard lock(m);
         if (!error) error = std::current_exception();

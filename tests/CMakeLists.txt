@@ -47,4 +47,18 @@ if(FTNAV_GOLDEN_PYTHON AND TARGET ftnav)
   endif()
   add_test(NAME hostile_sweep COMMAND ${FTNAV_GOLDEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py ${_hostile_args})
   set_tests_properties(hostile_sweep PROPERTIES TIMEOUT 600)
+  # ftnav under mpirun (tests/mpi/mpi_test.py, docs/scale-out.md), one ctest per check; built
+  # without MPI, the refusal to run as K copies; skipped (77) where mpirun is missing
+  if(FTNAV_HAVE_MPI)
+    set(_mpi_checks suite_circle suite_paper compare_3d bad_input one_process_commands other_build rank_dies)
+    set(_mpi ON)
+  else()
+    set(_mpi_checks no_mpi_refuses_copies)
+    set(_mpi OFF)
+  endif()
+  foreach(check IN LISTS _mpi_checks)
+    add_test(NAME mpi_${check} COMMAND ${FTNAV_GOLDEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_test.py
+                                       $<TARGET_FILE:ftnav> --mpi ${_mpi} --only ${check})
+    set_tests_properties(mpi_${check} PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 LABELS mpi)
+  endforeach()
 endif()

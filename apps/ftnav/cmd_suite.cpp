@@ -6,6 +6,7 @@
 #include <iostream>
 #include <memory>
 
+#include "cluster.hpp"
 #include "commands.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
@@ -100,8 +101,12 @@ void run_suite_command(const SuiteArgs& a) {
   const std::vector<SuiteCase> cases = suite_cases(a.name);
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / ("suite-" + a.name)
                                                     : std::filesystem::path(a.out);
-  const OutputDir claimed(dir);
-  const auto results = run_suite(cases, a.controllers, a.jobs, progress_printer(a.quiet));
+  // under mpirun, rank 0 writes and prints; the others run their share of the cases
+  const bool writes = cluster::world().rank == 0;
+  std::unique_ptr<OutputDir> claimed;
+  if (writes) claimed = std::make_unique<OutputDir>(dir);
+  const auto results = cluster::run_suite(cases, a.controllers, a.jobs, progress_printer(a.quiet));
+  if (!writes) return;
   const auto rows = summarize(results);
   write_table(dir, results, rows);
   std::cout << rows_markdown(rows);
@@ -111,9 +116,11 @@ void run_suite_command(const SuiteArgs& a) {
 void run_compare_command(const SuiteArgs& a) {
   // the overrides as given (typed): --dt 1e-7 stays 1e-7, not a rounded decimal text
   const SuiteCase c{a.name, a.name, a.overrides};
+  const bool writes = cluster::world().rank == 0;  // under mpirun, as suite
   std::unique_ptr<OutputDir> claimed;
-  if (!a.out.empty()) claimed = std::make_unique<OutputDir>(a.out);
-  const auto results = run_suite({c}, a.controllers, a.jobs, progress_printer(a.quiet));
+  if (writes && !a.out.empty()) claimed = std::make_unique<OutputDir>(a.out);
+  const auto results = cluster::run_suite({c}, a.controllers, a.jobs, progress_printer(a.quiet));
+  if (!writes) return;
   const auto rows = summarize(results);
   if (!a.out.empty()) write_table(a.out, results, rows);
   std::cout << rows_markdown(rows);
@@ -123,7 +130,7 @@ void add_common(CLI::App* cmd, SuiteArgs& a) {
   cmd->add_option("--controllers", a.controllers, "controllers to run, comma-separated (default: every one)")
       ->delimiter(',')
       ->default_str(joined(every_controller()));
-  cmd->add_option("--jobs", a.jobs, "cases run at once (default: one per core)");
+  cmd->add_option("--jobs", a.jobs, "cases run at once (per MPI rank; default: one per core, shared by a machine's ranks)");
   cmd->add_flag("--quiet", a.quiet, "no progress line");
 }
 

@@ -43,8 +43,16 @@ struct CaseResult {
   bool success() const { return summary.all_arrived && summary.counters.safety_violations == 0; }
 };
 
+/// Resolves every case and makes every controller's model of it: InputError (the first bad
+/// case or controller) before anything runs.
+void check_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers);
+
+/// One case run by one controller, recording nothing (a run of run_suite).
+CaseResult run_case(const SuiteCase& c, const std::string& controller);
+
 /// Runs every controller on every case (record nothing), `jobs` cases at a time (0: one per
-/// core). progress(done, total, last) is called after each case, from one thread at a time.
+/// core); the k-th run is case k / controllers.size() by controller k % controllers.size().
+/// progress(done, total, last) is called after each case, from one thread at a time.
 std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
                                   const std::vector<std::string>& controllers, unsigned jobs = 0,
                                   const std::function<void(std::size_t, std::size_t, const CaseResult&)>&

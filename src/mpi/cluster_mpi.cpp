@@ -1,0 +1,319 @@
+// The cluster (cluster.hpp) on MPI: start and the build check, and the suite spread over the
+// ranks.
+//
+// The suite's protocol, one message pair per run. A rank with J threads sends J requests; each
+// later request carries the run it finished (its index, a status, the result or the error):
+//     rank r -> 0, kRequest: int64 finished (-1: none), uint8 status, bytes
+//     0 -> rank r, kAssign:  int64 next run (-1: no more; the thread retires)
+// Rank 0 polls (MPI_Iprobe, then 1 ms of sleep) so that its own threads keep its cores; the
+// other ranks wait for replies in MPI_Recv, only ever for one that comes at once.
+#include <mpi.h>
+#include <unistd.h>
+
+#include <csignal>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <new>
+#include <optional>
+#include <thread>
+
+#include "cluster.hpp"
+#include "ftnav/error.hpp"
+#include "ftnav/output.hpp"
+#include "pack.hpp"
+#include "sha256.hpp"
+
+namespace ftnav::cluster {
+
+namespace {
+
+World g_world;
+
+constexpr int kRequest = 1, kAssign = 2;
+
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+
+// the SHA-256 of this process's executable: ranks of one job must run the same build
+std::string executable_digest() {
+  std::ifstream in("/proc/self/exe", std::ios::binary);
+  Sha256 h;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) h.update(buf, static_cast<std::size_t>(in.gcount()));
+  return h.hex_digest();
+}
+
+void check_same_build() {
+  const std::string mine = executable_digest();  // 64 hex digits
+  std::vector<char> all(static_cast<std::size_t>(g_world.size) * 64);
+  MPI_Allgather(mine.data(), 64, MPI_CHAR, all.data(), 64, MPI_CHAR, MPI_COMM_WORLD);
+  for (int r = 1; r < g_world.size; ++r) {
+    const std::string theirs(all.data() + static_cast<std::ptrdiff_t>(r) * 64, 64);
+    const std::string first(all.data(), 64);
+    if (theirs != first)
+      throw IoError("MPI: rank " + std::to_string(r) + " runs another build of ftnav than rank 0 (its executable's SHA-256 " +
+                    theirs.substr(0, 12) + "... against " + first.substr(0, 12) + "...): install one build on every node");
+  }
+}
+
+// What a finished run sends: its status and its result, or its error.
+enum class Status : std::uint8_t { kNone = 0, kResult = 1, kInputError = 2, kOtherError = 3 };
+
+struct Outcome {
+  std::int64_t run = -1;  ///< the run's index, -1 for none
+  Status status = Status::kNone;
+  std::string bytes;      ///< a packed result, or an error's text
+};
+
+std::string straight_lines_bytes(const std::vector<double>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+}
+
+// runs run k and says how it went
+Outcome run_one(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers, std::int64_t k) {
+  Outcome o;
+  o.run = k;
+  const auto u = static_cast<std::size_t>(k);
+  try {
+    const CaseResult r = run_case(cases[u / controllers.size()], controllers[u % controllers.size()]);
+    const std::string summary = pack(r.summary);
+    const std::uint64_t n = summary.size();
+    o.bytes.append(reinterpret_cast<const char*>(&n), sizeof n);
+    o.bytes += summary;
+    o.bytes += straight_lines_bytes(r.straight_line_of);
+    o.status = Status::kResult;
+  } catch (const InputError& e) {
+    o.status = Status::kInputError, o.bytes = e.what();
+  } catch (const std::exception& e) {
+    o.status = Status::kOtherError, o.bytes = e.what();
+  }
+  return o;
+}
+
+void send_outcome(const Outcome& o) {
+  std::string msg(sizeof o.run + 1, '\0');
+  std::memcpy(msg.data(), &o.run, sizeof o.run);
+  msg[sizeof o.run] = static_cast<char>(o.status);
+  msg += o.bytes;
+  MPI_Send(msg.data(), static_cast<int>(msg.size()), MPI_BYTE, 0, kRequest, MPI_COMM_WORLD);
+}
+
+std::int64_t receive_assignment() {
+  std::int64_t k = -1;
+  MPI_Recv(&k, 1, MPI_INT64_T, 0, kAssign, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  return k;
+}
+
+// A rank other than 0: J threads, each running what rank 0 assigns it until it says -1.
+void serve(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers, unsigned jobs) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::vector<Outcome> finished;  // by the threads, for the main thread to send
+  std::vector<std::thread> threads;
+  std::size_t running = 0;
+  auto start_run = [&](std::int64_t k) {
+    ++running;
+    threads.emplace_back([&, k] {
+      Outcome o = run_one(cases, controllers, k);
+      std::lock_guard lock(m);
+      finished.push_back(std::move(o));
+      cv.notify_one();
+    });
+  };
+  for (unsigned j = 0; j < jobs; ++j) {
+    send_outcome({});
+    if (const std::int64_t k = receive_assignment(); k >= 0) start_run(k);
+  }
+  while (running > 0) {
+    std::vector<Outcome> done;
+    {
+      std::unique_lock lock(m);
+      cv.wait(lock, [&] { return !finished.empty(); });
+      done.swap(finished);
+    }
+    for (const Outcome& o : done) {
+      --running;
+      send_outcome(o);
+      if (const std::int64_t k = receive_assignment(); k >= 0) start_run(k);
+    }
+  }
+  for (auto& t : threads) t.join();
+}
+
+// Rank 0's side: the runs handed out, the results gathered, the first error kept.
+class Coordinator {
+ public:
+  Coordinator(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers,
+              const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress)
+      : cases_(cases), controllers_(controllers), progress_(progress), total_(cases.size() * controllers.size()),
+        results_(total_) {}
+
+  /// The next run to hand out, -1 when there is none (all handed out, or an error).
+  std::int64_t next() {
+    const std::size_t k = next_++;
+    return k < total_ && !failed_ ? static_cast<std::int64_t>(k) : -1;
+  }
+
+  /// A finished run, from any thread.
+  void take(const Outcome& o, int rank) {
+    std::lock_guard lock(m_);
+    if (o.status == Status::kNone) return;
+    if (o.status != Status::kResult) {
+      if (!failed_) error_ = o, error_rank_ = rank;
+      failed_ = true;
+      return;
+    }
+    const auto k = static_cast<std::size_t>(o.run);
+    CaseResult& r = results_[k];
+    r.spec = cases_[k / controllers_.size()];
+    r.controller = controllers_[k % controllers_.size()];
+    std::uint64_t n = 0;
+    std::memcpy(&n, o.bytes.data(), sizeof n);
+    r.summary = unpack_summary(std::string_view(o.bytes).substr(sizeof n, n));
+    const std::string_view lines = std::string_view(o.bytes).substr(sizeof n + n);
+    r.straight_line_of.resize(lines.size() / sizeof(double));
+    std::memcpy(r.straight_line_of.data(), lines.data(), lines.size());
+    if (progress_) progress_(++done_, total_, r);
+  }
+
+  /// The results in order, or the first error thrown as its kind.
+  std::vector<CaseResult> finish() {
+    if (!failed_) return std::move(results_);
+    const std::string where = error_rank_ == 0 ? std::string() : " (on MPI rank " + std::to_string(error_rank_) + ")";
+    if (error_.status == Status::kInputError) throw InputError("command line", "suite", error_.bytes + where);
+    throw IoError(error_.bytes + where);
+  }
+
+  const std::vector<SuiteCase>& cases() const { return cases_; }
+  const std::vector<std::string>& controllers() const { return controllers_; }
+
+ private:
+  const std::vector<SuiteCase>& cases_;
+  const std::vector<std::string>& controllers_;
+  const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress_;
+  std::size_t total_;
+  std::vector<CaseResult> results_;
+  std::atomic<std::size_t> next_{0};
+  std::atomic<bool> failed_{false};
+  std::mutex m_;
+  std::size_t done_ = 0;
+  Outcome error_;
+  int error_rank_ = 0;
+};
+
+Outcome receive_outcome(int& from) {
+  MPI_Status st;
+  MPI_Probe(MPI_ANY_SOURCE, kRequest, MPI_COMM_WORLD, &st);
+  int bytes = 0;
+  MPI_Get_count(&st, MPI_BYTE, &bytes);
+  std::string msg(static_cast<std::size_t>(bytes), '\0');
+  MPI_Recv(msg.data(), bytes, MPI_BYTE, st.MPI_SOURCE, kRequest, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  from = st.MPI_SOURCE;
+  Outcome o;
+  std::memcpy(&o.run, msg.data(), sizeof o.run);
+  o.status = static_cast<Status>(msg[sizeof o.run]);
+  o.bytes = msg.substr(sizeof o.run + 1);
+  return o;
+}
+
+// Rank 0: its own threads take runs from the coordinator directly; its main thread answers the
+// other ranks until every one of their threads has retired.
+std::vector<CaseResult> coordinate(Coordinator& c, unsigned jobs, std::size_t remote_threads) {
+  std::vector<std::thread> threads;
+  for (unsigned j = 0; j < jobs; ++j)
+    threads.emplace_back([&] {
+      for (std::int64_t k; (k = c.next()) >= 0;) c.take(run_one(c.cases(), c.controllers(), k), 0);
+    });
+  while (remote_threads > 0) {
+    int waiting = 0;
+    MPI_Iprobe(MPI_ANY_SOURCE, kRequest, MPI_COMM_WORLD, &waiting, MPI_STATUS_IGNORE);
+    if (!waiting) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      continue;
+    }
+    int from = 0;
+    const Outcome o = receive_outcome(from);
+    c.take(o, from);
+    const std::int64_t k = c.next();
+    MPI_Send(&k, 1, MPI_INT64_T, from, kAssign, MPI_COMM_WORLD);
+    if (k < 0) --remote_threads;
+  }
+  for (auto& t : threads) t.join();
+  return c.finish();
+}
+
+// Rank 0 while a suite runs: when a rank dies, mpirun ends the others with SIGTERM; the one line
+// that says so, no temporary file left (remove_temporary_files) and exit 1. Async-signal-safe.
+extern "C" void on_job_ended(int) {
+  remove_temporary_files();
+  static const char kLine[] =
+      "error: MPI: the job ended before the suite did (a rank died, or mpirun was stopped); nothing was written\n";
+  (void)!::write(STDERR_FILENO, kLine, sizeof kLine - 1);
+  std::_Exit(1);
+}
+
+}  // namespace
+
+World start(int& argc, char**& argv) {
+  if (!launched_by_mpi()) return g_world;
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  g_world.mpi = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &g_world.rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &g_world.size);
+  MPI_Comm local;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, g_world.rank, MPI_INFO_NULL, &local);
+  MPI_Comm_size(local, &g_world.local_size);
+  MPI_Comm_free(&local);
+  if (provided < MPI_THREAD_FUNNELED) throw IoError("MPI: the library gives no thread support (MPI_THREAD_FUNNELED)");
+  check_same_build();
+  return g_world;
+}
+
+const World& world() { return g_world; }
+
+void stop() {
+  if (g_world.mpi) MPI_Finalize();
+  g_world.mpi = false;
+}
+
+void abort_all(int code) {
+  if (g_world.mpi) MPI_Abort(MPI_COMM_WORLD, code);
+  std::_Exit(code);
+}
+
+std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers,
+                                  unsigned jobs,
+                                  const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
+  if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(g_world.local_size));
+  if (g_world.size == 1) return ftnav::run_suite(cases, controllers, jobs, progress);
+  check_suite(cases, controllers);  // on every rank: bad input fails on each before any message
+  // how many threads each rank runs
+  std::vector<unsigned> asked(static_cast<std::size_t>(g_world.size));
+  MPI_Gather(&jobs, 1, MPI_UNSIGNED, asked.data(), 1, MPI_UNSIGNED, 0, MPI_COMM_WORLD);
+  if (g_world.rank != 0) {
+    serve(cases, controllers, jobs);
+    return {};
+  }
+  std::size_t remote = 0;
+  for (std::size_t r = 1; r < asked.size(); ++r) remote += asked[r];
+  Coordinator c(cases, controllers, progress);
+  auto* const before = std::signal(SIGTERM, on_job_ended);
+  auto results = coordinate(c, jobs, remote);
+  std::signal(SIGTERM, before);
+  return results;
+}
+
+}  // namespace ftnav::cluster

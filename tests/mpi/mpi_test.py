@@ -1,0 +1,198 @@
+#!/usr/bin/env python3
+"""ftnav under mpirun (docs/scale-out.md): the same tables from K = 1..4 ranks as from one
+process, and the failures a job of several ranks can meet, each against its promise.
+
+    mpi_test.py FTNAV_EXE --mpi ON|OFF [--only NAME]
+
+--mpi says whether FTNAV_EXE was built with MPI. Built without (FTNAV_MPI=OFF), only the
+refusal to run as K copies is tested. Without mpirun on the machine the test is skipped (exit
+77, with a message). Run as root, mpirun needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM), set here.
+"""
+import argparse
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+SKIP = 77
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
+           OMPI_MCA_rmaps_base_oversubscribe="1")
+
+
+def mpirun(k, *args, **kw):
+    return subprocess.run(["mpirun", "-q", "--oversubscribe", "-np", str(k), *args], env=ENV,
+                          capture_output=True, text=True, timeout=600, **kw)
+
+
+def without_wall(path):
+    """A table's lines with its wall-clock column (the last) removed: the only one that may
+    differ between two runs of the same suite."""
+    out = []
+    with open(path) as f:
+        for line in f:
+            line = line.rstrip("\n")
+            if path.endswith(".md"):
+                cells = line.split("|")
+                out.append("|".join(cells[:-2]))  # the line ends "| wall |"
+            else:
+                out.append(line.rsplit(",", 1)[0])
+    return out
+
+
+def same_tables(a, b):
+    for name in ("table.csv", "table.md", "cases.csv"):
+        x, y = without_wall(os.path.join(a, name)), without_wall(os.path.join(b, name))
+        if x != y:
+            first = next(i for i in range(min(len(x), len(y)) + 1) if i >= min(len(x), len(y)) or x[i] != y[i])
+            return f"{name} differs at line {first + 1}"
+    return None
+
+
+def one_line_error(r, code, words):
+    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    if r.returncode != code:
+        return f"exit {r.returncode}, expected {code}; stderr: {r.stderr[-400:]}"
+    if len(lines) != 1 or not lines[0].startswith("error: ") or words not in lines[0]:
+        return f"expected one line 'error: ...{words}...', got: {lines}"
+    return None
+
+
+def check_same_results(exe, tmp, command):
+    """command's tables from one process and from 1, 2, 3 and 4 ranks, without the wall column"""
+    ref = os.path.join(tmp, "one")
+    r = subprocess.run([exe, *command, "--out", ref, "--quiet"], capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        return f"one process: exit {r.returncode}: {r.stderr}"
+    for k in (1, 2, 3, 4):
+        out = os.path.join(tmp, f"ranks-{k}")
+        r = mpirun(k, exe, *command, "--out", out, "--quiet", "--jobs", "1")
+        if r.returncode != 0:
+            return f"{k} ranks: exit {r.returncode}: {r.stderr[-400:]}"
+        if r.stderr.strip():
+            return f"{k} ranks: stderr not empty: {r.stderr[-400:]}"
+        if diff := same_tables(ref, out):
+            return f"{k} ranks: {diff}"
+        print(f"  {' '.join(command)}: {k} ranks: tables as one process's")
+    return None
+
+
+def test_suite_circle(exe, tmp):   # every controller, 2D, five cases of 4..64 agents
+    return check_same_results(exe, tmp, ["suite", "circle"])
+
+
+def test_suite_paper(exe, tmp):    # the paper's examples (2D, a fence of static agents)
+    return check_same_results(exe, tmp, ["suite", "paper"])
+
+
+def test_compare_3d(exe, tmp):     # 3D among boxes, one case, every controller
+    return check_same_results(exe, tmp, ["compare", "boxes-20"])
+
+
+def test_bad_input(exe, tmp):
+    """an unknown controller: every rank reads it alike; one line, exit 2, nothing written"""
+    out = os.path.join(tmp, "bad")
+    r = mpirun(3, exe, "suite", "circle", "--controllers", "lbf,nope", "--out", out)
+    return one_line_error(r, 2, 'unknown controller "nope"') or (os.path.exists(out) and f"{out} was made")
+
+
+def test_one_process_commands(exe, tmp):
+    """run (and the other commands that do not spread over ranks) refuse K > 1"""
+    out = os.path.join(tmp, "run")
+    r = mpirun(2, exe, "run", "random-20", "--out", out)
+    return one_line_error(r, 2, "not across 2 MPI ranks") or (os.path.exists(out) and f"{out} was made")
+
+
+def test_other_build(exe, tmp):
+    """a rank that runs another build: exit 1, one line naming the rank, nothing written"""
+    other = os.path.join(tmp, "ftnav-other")
+    shutil.copy(exe, other)
+    with open(other, "ab") as f:
+        f.write(b"another build")
+    out = os.path.join(tmp, "mixed")
+    r = subprocess.run(["mpirun", "-q", "--oversubscribe", "-np", "1", exe, "suite", "circle", "--out", out, ":",
+                        "-np", "1", other, "suite", "circle", "--out", out],
+                       env=ENV, capture_output=True, text=True, timeout=600)
+    return one_line_error(r, 1, "rank 1 runs another build") or (os.path.exists(out) and f"{out} was made")
+
+
+def test_rank_dies(exe, tmp):
+    """rank 1 killed while the suite runs: rank 0 says so in one line, nothing under a final
+    name (the exit code is mpirun's: that of the rank that died)"""
+    out = os.path.join(tmp, "killed")
+    p = subprocess.Popen(["mpirun", "-q", "--oversubscribe", "-np", "2", exe, "suite", "random-20",
+                          "--controllers", "lbf,orca", "--out", out, "--quiet", "--jobs", "1"],
+                         env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    victim = None
+    deadline = time.time() + 60
+    while victim is None and time.time() < deadline:
+        time.sleep(0.2)
+        for pid in os.listdir("/proc"):
+            if not pid.isdigit():
+                continue
+            try:
+                with open(f"/proc/{pid}/environ", "rb") as f:
+                    env = f.read().split(b"\0")
+                with open(f"/proc/{pid}/cmdline", "rb") as f:
+                    cmd = f.read()
+            except OSError:
+                continue
+            if b"OMPI_COMM_WORLD_RANK=1" in env and out.encode() in cmd and exe.encode() in cmd.split(b"\0")[0]:
+                victim = int(pid)
+    if victim is None:
+        p.kill()
+        return "rank 1 was not found"
+    time.sleep(1.0)  # well inside the suite (about 10 s)
+    os.kill(victim, signal.SIGKILL)
+    _, err = p.communicate(timeout=120)
+    lines = [l for l in err.splitlines() if l.strip()]
+    if p.returncode == 0:
+        return "exit 0 after a rank died"
+    if len(lines) != 1 or "the job ended before the suite did" not in lines[0]:
+        return f"expected one line from rank 0, got: {lines}"
+    left = os.listdir(out) if os.path.isdir(out) else []
+    return left and f"left in {out}: {left}"
+
+
+def test_no_mpi_refuses_copies(exe, tmp):
+    """a build without MPI started as one of K copies says so instead of running K times"""
+    env = dict(ENV, OMPI_COMM_WORLD_SIZE="2", OMPI_COMM_WORLD_RANK="0")
+    out = os.path.join(tmp, "copies")
+    r = subprocess.run([exe, "suite", "circle", "--out", out], env=env, capture_output=True, text=True, timeout=60)
+    return one_line_error(r, 2, "built without MPI") or (os.path.exists(out) and f"{out} was made")
+
+
+WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_bad_input, test_one_process_commands,
+            test_other_build, test_rank_dies]
+WITHOUT_MPI = [test_no_mpi_refuses_copies]
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("exe")
+    ap.add_argument("--mpi", choices=["ON", "OFF"], required=True)
+    ap.add_argument("--only")
+    a = ap.parse_args()
+    exe = os.path.abspath(a.exe)
+    tests = WITH_MPI if a.mpi == "ON" else WITHOUT_MPI
+    if a.only:
+        tests = [t for t in tests if t.__name__ == "test_" + a.only]
+        if not tests:
+            print(f"no test {a.only} for a build with MPI {a.mpi}")
+            return 0
+    if a.mpi == "ON" and not shutil.which("mpirun"):
+        print("SKIPPED: no mpirun on this machine (scripts/setup.sh installs openmpi-bin)")
+        return SKIP
+    failed = 0
+    for t in tests:
+        with tempfile.TemporaryDirectory() as tmp:
+            problem = t(exe, tmp)
+        print(("FAIL " if problem else "ok   ") + t.__name__ + (f": {problem}" if problem else ""))
+        failed += bool(problem)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
