@@ -8,6 +8,7 @@
 // Rank 0 polls (MPI_Iprobe, then 1 ms of sleep) so that its own threads keep its cores; the
 // other ranks wait for replies in MPI_Recv, only ever for one that comes at once.
 #include <mpi.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -264,6 +265,15 @@ extern "C" void on_job_ended(int) {
   std::_Exit(1);
 }
 
+// The threads a rank takes by default: the machine's cores shared by its ranks, and no more than
+// the cores it may run on (mpirun binds each rank to one core when it starts two or fewer)
+unsigned default_jobs() {
+  unsigned cores = std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(g_world.local_size));
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) cores = std::min(cores, static_cast<unsigned>(CPU_COUNT(&set)));
+  return std::max(1u, cores);
+}
+
 }  // namespace
 
 World start(int& argc, char**& argv) {
@@ -297,7 +307,7 @@ void abort_all(int code) {
 std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers,
                                   unsigned jobs,
                                   const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
-  if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency() / static_cast<unsigned>(g_world.local_size));
+  if (jobs == 0) jobs = default_jobs();
   if (g_world.size == 1) return ftnav::run_suite(cases, controllers, jobs, progress);
   check_suite(cases, controllers);  // on every rank: bad input fails on each before any message
   // how many threads each rank runs
