@@ -150,9 +150,21 @@ void erase_rows(std::vector<T>& v, std::size_t i, std::size_t width) {
   v.erase(v.begin() + static_cast<long>(i * width), v.begin() + static_cast<long>((i + 1) * width));
 }
 
+// Every agent's row of State::added_at, goal_set_at and goal_origin, from their defaults (the
+// first n agents of s, added at 0 and given their goals at 0 from their starts), before an edit
+// writes one; nothing once they are there.
+void keep_lives(const Scenario& s, State& st, std::size_t n) {
+  if (!st.goal_set_at.empty()) return;
+  const std::size_t dim = static_cast<std::size_t>(s.dimension);
+  st.added_at.assign(n, 0.0);
+  st.goal_set_at.assign(n, 0.0);
+  st.goal_origin.assign(s.start.begin(), s.start.begin() + static_cast<long>(n * dim));
+}
+
 // The state of an agent that was given a goal at t from x: moving, or arrived at once.
 void start_goal(const Scenario& s, State& st, std::size_t i) {
   const std::size_t dim = static_cast<std::size_t>(s.dimension);
+  keep_lives(s, st, s.N());
   st.leg[i] = 0;
   std::copy_n(&s.goal[i * dim], dim, &st.target[i * dim]);  // the goal, or (next) the first route point
   advance_route(s, st, i);
@@ -251,6 +263,7 @@ std::uint64_t add_agent(Model& model, State& st, Workspace&, const AgentSpec& a,
   set_points(e.route_start, e.route, n + 1, n, route, dim);
 
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  keep_lives(e, st, n);  // the n agents before this one: their defaults, before its row is added
   st.x.insert(st.x.end(), a.start.begin(), a.start.end());
   st.v.resize((n + 1) * dim, 0.0);
   st.velocity.resize((n + 1) * dim, 0.0);

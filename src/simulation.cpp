@@ -62,7 +62,9 @@ std::size_t state_bytes(const State& st) {
   return bytes(st.x) + bytes(st.v) + bytes(st.arrived) + bytes(st.neighborhood.nearest) +
          bytes(st.neighborhood.distance) + bytes(st.velocity) + bytes(st.barrier) + bytes(st.barrier_prev) +
          bytes(st.arrival_time) + bytes(st.path_length) + bytes(st.left) + bytes(st.target) + bytes(st.leg) +
-         bytes(st.neighborhood.obstacle);
+         bytes(st.neighborhood.obstacle) + bytes(st.nominal) + bytes(st.id) + bytes(st.added_at) +
+         bytes(st.goal_set_at) + bytes(st.goal_origin) + bytes(st.removed) +
+         (st.controller.get() ? st.controller.get()->memory_bytes() : 0);
 }
 }  // namespace
 

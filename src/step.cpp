@@ -353,9 +353,9 @@ void init(const Model& model, State& st, Workspace& workspace) {
   st.id.resize(n);
   for (std::size_t i = 0; i < n; ++i) st.id[i] = i;
   st.next_id = n;
-  st.added_at.assign(n, 0.0);
-  st.goal_set_at.assign(n, 0.0);
-  st.goal_origin = s.start;
+  st.added_at.clear();  // every agent's defaults (state.hpp): added at 0, its goal from its start
+  st.goal_set_at.clear();
+  st.goal_origin.clear();
   st.controller = model.controller().make_workspace(s);
   // an agent that starts within the goal tolerance has arrived at t = 0
   for (std::size_t i = 0; i < n; ++i) {
@@ -457,7 +457,7 @@ AgentOutcome outcome_of(const Scenario& sc, const State& st, std::size_t i) {
   std::vector<double> route(legs > 0 ? sc.route_point(i, 0) : nullptr,
                             legs > 0 ? sc.route_point(i, 0) + legs * dim : nullptr);
   double e0 = 0.0;
-  const double* from = &st.goal_origin[i * dim];
+  const double* from = st.goal_origin.empty() ? &sc.start[i * dim] : &st.goal_origin[i * dim];
   for (std::size_t q = 0; q <= legs; ++q) {
     const double* to = q < legs ? sc.route_point(i, q) : &sc.goal[i * dim];
     double l2 = 0.0;
@@ -469,8 +469,8 @@ AgentOutcome outcome_of(const Scenario& sc, const State& st, std::size_t i) {
   AgentOutcome a{st.arrival_time[i], st.path_length[i], std::sqrt(e2), sc.radius_of(i),
                  settling_time(e0, p.k1, p.alpha, sc.speed_limit(i, 0.0)), std::move(route)};
   a.id = st.id[i];
-  a.added_at = st.added_at[i];
-  a.goal_set_at = st.goal_set_at[i];
+  a.added_at = st.added_at.empty() ? 0.0 : st.added_at[i];
+  a.goal_set_at = st.goal_set_at.empty() ? 0.0 : st.goal_set_at[i];
   return a;
 }
 

@@ -10,8 +10,8 @@
 // runs on the machine; with more threads it includes their waiting. Memory per agent is
 // given twice:
 //   state_bytes: bytes of the arrays the Simulation holds (Simulation::memory_bytes(): its
-//     scenario's agents, state, stage buffers, scratch and grids; not the controller's
-//     scratch), counted exactly;
+//     scenario's agents, state, the controller's memory and per-agent scratch, stage buffers,
+//     scratch and grids), counted exactly;
 //   rss_bytes: growth of the resident set (/proc/self/statm) from before the scenario was made
 //     to after the timed steps, with the simulation alive: everything, controller included,
 //     but coarse (pages, allocator caches; 0 if the memory was already resident).

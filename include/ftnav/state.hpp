@@ -32,7 +32,16 @@ class ControllerWorkspace {
   virtual void remap_agents(std::span<const std::size_t> old_slot) { (void)old_slot; }
   /// Agent slot i was given a new goal: its memory of progress starts afresh.
   virtual void forget_agent(std::size_t i) { (void)i; }
+  /// The bytes of its arrays that grow with the agents (memory and per-agent scratch), for
+  /// Simulation::memory_bytes(); per-thread scratch of a few neighbours is not counted.
+  virtual std::size_t memory_bytes() const { return 0; }
 };
+
+/// The bytes a vector holds (its capacity), for the memory_bytes() of a workspace.
+template <class V>
+std::size_t capacity_bytes(const V& v) {
+  return v.capacity() * sizeof(typename V::value_type);
+}
 
 /// Per-agent memory after ControllerWorkspace::remap_agents: slot i takes old[old_slot[i]], a
 /// new agent a default M.
@@ -108,6 +117,9 @@ struct State {
   // scenario) holds the agent whose stable id is id[i] (events.hpp); ascending
   std::vector<std::uint64_t> id;     ///< (N) 0 .. N-1 until agents are added or removed
   std::uint64_t next_id = 0;         ///< the id the next added agent gets
+  // The agents' lives, empty (all three) while every agent has its defaults: added at 0, given
+  // its goal at 0, from its start (Scenario::start). The first edit that adds an agent or sets a
+  // goal gives every agent its row (a run without edits does not carry 32 bytes per agent).
   std::vector<double> added_at;      ///< (N) [s] 0 for the scenario's agents
   std::vector<double> goal_set_at;   ///< (N) [s] when agent i was given its goal (0: from the start)
   std::vector<double> goal_origin;   ///< (N x dimension) where it was then [m]

@@ -91,8 +91,9 @@ AgentOutcome outcome_of(const Scenario& scenario, const State& state, std::size_
 /// The summary of the run so far: per_agent lists every agent that ever existed, by id.
 Summary summarize(const Model& model, const State& state);
 
-/// Bytes of the arrays a run holds (capacities): the model's agents, the state and the
-/// workspace. Not the controller's own workspace. Divide by N for bytes per agent.
+/// Bytes of the arrays a run holds (capacities): the model's agents, the state (the
+/// controller's memory and per-agent scratch included, ControllerWorkspace::memory_bytes)
+/// and the workspace. Divide by N for bytes per agent.
 std::size_t memory_bytes(const Model& model, const State& state, const Workspace& ws);
 
 }  // namespace ftnav

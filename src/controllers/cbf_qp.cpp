@@ -201,6 +201,7 @@ struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
   };
   PerThread<Scratch> scratch;  ///< per thread
   ThreadStats thread_stats;    ///< counters of each thread during compute()
+  std::size_t memory_bytes() const override { return capacity_bytes(memory); }
 };
 
 class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {

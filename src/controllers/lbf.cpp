@@ -79,6 +79,10 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
   TaskLevelScratch level_scratch;
   ThreadStats thread_stats;               ///< counters of each thread during compute()
+  std::size_t memory_bytes() const override {
+    return capacity_bytes(memory) + capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +
+           capacity_bytes(level_start) + capacity_bytes(barrier_nearest) + level_scratch.memory_bytes();
+  }
 };
 
 class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {

@@ -35,6 +35,10 @@ struct LbfPaperWorkspace final : ControllerWorkspaceOf<LbfPaperWorkspace> {
   std::vector<std::uint8_t> order_state;
   std::vector<std::size_t> order_stack;
   std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
+  std::size_t memory_bytes() const override {
+    return capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +
+           capacity_bytes(barrier_nearest);
+  }
 };
 
 class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {

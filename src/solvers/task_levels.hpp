@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "ftnav/state.hpp"
 #include "solvers/neighbor_order.hpp"
 
 namespace ftnav {
@@ -20,6 +21,9 @@ struct TaskLevelScratch {
   std::vector<std::uint32_t> agent_level;  ///< (N) level of the task that solves agent i
   std::vector<std::uint32_t> task_level;   ///< (tasks) level of each task
   std::vector<NeighborTask> sorted;        ///< (tasks) the tasks by level
+  std::size_t memory_bytes() const {
+    return capacity_bytes(agent_level) + capacity_bytes(task_level) + capacity_bytes(sorted);
+  }
 };
 
 /// Sorts `tasks` (in neighbor_order's order) by level, stably; level_start[l] is the first
