@@ -131,7 +131,7 @@ struct SafetyFilter::Impl {
   std::vector<std::uint8_t> arrived;    ///< (N) all 0: every kinetic agent moves
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
-  std::vector<std::size_t> order_stack;
+  std::vector<std::uint32_t> order_stack;
   std::vector<std::size_t> level_start;
   TaskLevelScratch level_scratch;
   std::vector<std::uint8_t> offends;    ///< (N) the step check's verdict of each agent

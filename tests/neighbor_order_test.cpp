@@ -105,7 +105,7 @@ TEST(NeighborOrder, RandomLatticeSetsIn2DAnd3D) {
   std::mt19937_64 rng(42);
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> scratch;
-  std::vector<std::size_t> stack;
+  std::vector<std::uint32_t> stack;
   std::array<int, 3> total{0, 0, 0};
   int ties = 0;
   for (int dim = 2; dim <= 3; ++dim)
@@ -147,13 +147,13 @@ TEST(NeighborOrder, ReusedScratchGivesTheSameTasks) {
   std::mt19937_64 rng(8);
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> scratch;
-  std::vector<std::size_t> stack;
+  std::vector<std::uint32_t> stack;
   for (int rep = 0; rep < 50; ++rep) {
     const World w = random_world(2, 2 + (rep * 7) % 30, rep % 3, 12, 0.2, rng);
     neighbor_order(w.n, w.nearest, w.arrived, tasks, scratch, stack);
     std::vector<NeighborTask> fresh_tasks;
     std::vector<std::uint8_t> fresh_scratch;
-    std::vector<std::size_t> fresh_stack;
+    std::vector<std::uint32_t> fresh_stack;
     neighbor_order(w.n, w.nearest, w.arrived, fresh_tasks, fresh_scratch, fresh_stack);
     ASSERT_EQ(tasks.size(), fresh_tasks.size());
     for (std::size_t t = 0; t < tasks.size(); ++t) {
@@ -176,7 +176,7 @@ TEST(NeighborOrder, EqualSpacingChainFollowsLowestIndex) {
   EXPECT_EQ(nearest[0], 1u);
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> scratch;
-  std::vector<std::size_t> stack;
+  std::vector<std::uint32_t> stack;
   const std::vector<std::uint8_t> arrived(n, 0);
   neighbor_order(n, nearest, arrived, tasks, scratch, stack);
   const auto kinds = check_tasks(n, nearest, arrived, tasks, true);
@@ -200,7 +200,7 @@ TEST(NeighborOrder, ArbitraryFunctionalGraphsTerminateAndCoverEveryAgent) {
   std::mt19937_64 rng(99);
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> scratch;
-  std::vector<std::size_t> stack;
+  std::vector<std::uint32_t> stack;
   for (int rep = 0; rep < 500; ++rep) {
     const std::size_t n = 2 + rep % 25, m = rep % 4;
     std::uniform_int_distribution<std::size_t> pick(0, n + m - 1);

@@ -74,7 +74,7 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
-  std::vector<std::size_t> order_stack;
+  std::vector<std::uint32_t> order_stack;
   std::vector<std::size_t> level_start;   ///< first task of each level, then tasks.size()
   std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
   TaskLevelScratch level_scratch;

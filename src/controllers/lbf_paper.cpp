@@ -33,7 +33,7 @@ struct LbfPaperWorkspace final : ControllerWorkspaceOf<LbfPaperWorkspace> {
   ThreadStats thread_stats;  ///< counters of each thread during compute()
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
-  std::vector<std::size_t> order_stack;
+  std::vector<std::uint32_t> order_stack;
   std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
   std::size_t memory_bytes() const override {
     return capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +

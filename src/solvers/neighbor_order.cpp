@@ -4,7 +4,7 @@ namespace ftnav {
 
 void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
                     const std::vector<std::uint8_t>& arrived, std::vector<NeighborTask>& tasks,
-                    std::vector<std::uint8_t>& state, std::vector<std::size_t>& stack) {
+                    std::vector<std::uint8_t>& state, std::vector<std::uint32_t>& stack) {
   enum : std::uint8_t { kTodo = 0, kOnStack = 1, kDone = 2 };
   tasks.clear();
   if (stack.capacity() < n) stack.reserve(n);  // a chain is at most n long: no allocation later
@@ -45,7 +45,7 @@ void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
         break;
       }
       state[i] = kOnStack;
-      stack.push_back(i);
+      stack.push_back(static_cast<std::uint32_t>(i));
       i = j;
     }
     // everything on the stack follows the agent after it

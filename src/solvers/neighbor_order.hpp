@@ -17,8 +17,15 @@ struct NeighborTask {
     kPair,      ///< i and j are each other's nearest: solve (v_i, v_j) jointly
     kFollower,  ///< i's nearest j is computed earlier in the order: v_j known
   };
-  Kind kind;
-  std::size_t i, j;  ///< j: the nearest agent (any index); for kPair, i < j
+  NeighborTask() = default;
+  NeighborTask(Kind k, std::size_t agent, std::size_t nearest)
+      : j(nearest), i(static_cast<std::uint32_t>(agent)), kind(k) {}
+  // 16 bytes, two of them per agent in lbf's scratch (tasks, and their copy by level): j may be
+  // any index, even a sentinel (BarrierNeighbor::kObstacle), i is a kinetic agent (N < 2^32,
+  // as edit.cpp's add_agent keeps it)
+  std::size_t j = 0;  ///< the nearest agent (any index); for kPair, i < j
+  std::uint32_t i = 0;
+  Kind kind = kAlone;
 };
 
 /// Tasks for every kinetic agent that has not arrived, each agent in exactly one task, every
@@ -26,6 +33,6 @@ struct NeighborTask {
 /// < n <= static). `scratch` is reused storage (no allocation after the first call).
 void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
                     const std::vector<std::uint8_t>& arrived, std::vector<NeighborTask>& tasks,
-                    std::vector<std::uint8_t>& scratch, std::vector<std::size_t>& stack);
+                    std::vector<std::uint8_t>& scratch, std::vector<std::uint32_t>& stack);
 
 }  // namespace ftnav
