@@ -47,13 +47,14 @@ if(FTNAV_GOLDEN_PYTHON AND TARGET ftnav)
   endif()
   add_test(NAME hostile_sweep COMMAND ${FTNAV_GOLDEN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py ${_hostile_args})
   set_tests_properties(hostile_sweep PROPERTIES TIMEOUT 600)
-  # ftnav under mpirun (tests/mpi/mpi_test.py, docs/scale-out.md), one ctest per check; built
-  # without MPI, the refusal to run as K copies; skipped (77) where mpirun is missing
+  # ftnav under mpirun (tests/mpi/mpi_test.py, docs/scale-out.md), one ctest per check. Built
+  # without MPI, the checks under mpirun are skipped (77) with a message and the refusal to run
+  # as K copies is checked; with MPI but no mpirun on the machine, skipped too
+  set(_mpi_checks suite_circle suite_paper compare_3d bad_input one_process_commands other_build rank_dies
+                  no_mpi_refuses_copies)
   if(FTNAV_HAVE_MPI)
-    set(_mpi_checks suite_circle suite_paper compare_3d bad_input one_process_commands other_build rank_dies)
     set(_mpi ON)
   else()
-    set(_mpi_checks no_mpi_refuses_copies)
     set(_mpi OFF)
   endif()
   foreach(check IN LISTS _mpi_checks)

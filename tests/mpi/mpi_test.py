@@ -178,10 +178,15 @@ def main():
     exe = os.path.abspath(a.exe)
     tests = WITH_MPI if a.mpi == "ON" else WITHOUT_MPI
     if a.only:
+        known = [t.__name__ for t in WITH_MPI + WITHOUT_MPI]
+        if "test_" + a.only not in known:
+            print(f"no check {a.only} (known: {', '.join(known)})")
+            return 1
         tests = [t for t in tests if t.__name__ == "test_" + a.only]
         if not tests:
-            print(f"no test {a.only} for a build with MPI {a.mpi}")
-            return 0
+            print(f"SKIPPED: {a.only} is for a build " + ("without" if a.mpi == "ON" else "with") +
+                  " MPI" + ("" if a.mpi == "ON" else " (FTNAV_MPI=ON and libopenmpi-dev installed)"))
+            return SKIP
     if a.mpi == "ON" and not shutil.which("mpirun"):
         print("SKIPPED: no mpirun on this machine (scripts/setup.sh installs openmpi-bin)")
         return SKIP
