@@ -171,22 +171,12 @@ class Coordinator {
   void take(const Outcome& o, int rank) {
     std::lock_guard lock(m_);
     if (o.status == Status::kNone) return;
-    if (o.status != Status::kResult) {
-      if (!failed_) error_ = o, error_rank_ = rank;
-      failed_ = true;
-      return;
+    if (o.status != Status::kResult) return fail(o, rank);
+    try {
+      store(o);
+    } catch (const std::exception& e) {  // bytes that are not a result: a bug, said as one
+      fail({o.run, Status::kOtherError, "MPI: the result of run " + std::to_string(o.run) + ": " + e.what()}, rank);
     }
-    const auto k = static_cast<std::size_t>(o.run);
-    CaseResult& r = results_[k];
-    r.spec = cases_[k / controllers_.size()];
-    r.controller = controllers_[k % controllers_.size()];
-    std::uint64_t n = 0;
-    std::memcpy(&n, o.bytes.data(), sizeof n);
-    r.summary = unpack_summary(std::string_view(o.bytes).substr(sizeof n, n));
-    const std::string_view lines = std::string_view(o.bytes).substr(sizeof n + n);
-    r.straight_line_of.resize(lines.size() / sizeof(double));
-    std::memcpy(r.straight_line_of.data(), lines.data(), lines.size());
-    if (progress_) progress_(++done_, total_, r);
   }
 
   /// The results in order, or the first error thrown as its kind.
@@ -201,6 +191,30 @@ class Coordinator {
   const std::vector<std::string>& controllers() const { return controllers_; }
 
  private:
+  // (m_ held) the first error is kept; no run is handed out after it
+  void fail(const Outcome& o, int rank) {
+    if (!failed_) error_ = o, error_rank_ = rank;
+    failed_ = true;
+  }
+
+  // (m_ held) run o.run's result, unpacked into its place: the summary's length, the summary,
+  // then the straight-line distances
+  void store(const Outcome& o) {
+    const auto k = static_cast<std::size_t>(o.run);
+    std::uint64_t n = 0;
+    if (k >= total_ || o.bytes.size() < sizeof n) throw IoError("not a result");
+    std::memcpy(&n, o.bytes.data(), sizeof n);
+    if (n > o.bytes.size() - sizeof n) throw IoError("a summary longer than its message");
+    CaseResult& r = results_[k];
+    r.spec = cases_[k / controllers_.size()];
+    r.controller = controllers_[k % controllers_.size()];
+    r.summary = unpack_summary(std::string_view(o.bytes).substr(sizeof n, n));
+    const std::string_view lines = std::string_view(o.bytes).substr(sizeof n + n);
+    r.straight_line_of.resize(lines.size() / sizeof(double));
+    std::memcpy(r.straight_line_of.data(), lines.data(), r.straight_line_of.size() * sizeof(double));
+    if (progress_) progress_(++done_, total_, r);
+  }
+
   const std::vector<SuiteCase>& cases_;
   const std::vector<std::string>& controllers_;
   const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress_;
