@@ -183,18 +183,28 @@ std::vector<SuiteCase> suite_cases(const std::string& name) {
                        (hint.empty() ? " (see: ftnav suite --list)" : " (did you mean \"" + hint + "\"?)"));
 }
 
-void check_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers) {
-  for (const auto& c : cases) {
-    const Scenario sc = resolve_scenario(c.scenario, c.overrides);
+std::vector<std::size_t> check_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers) {
+  std::vector<double> work(cases.size());  // agents x step budget, the run's size at most
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    const Scenario sc = resolve_scenario(cases[c].scenario, cases[c].overrides);
     for (const auto& name : controllers) Model(sc, name, "command line");
+    work[c] = static_cast<double>(sc.N() + sc.M()) * static_cast<double>(step_budget(sc.params));
   }
+  // the largest cases first, so that the last ones to finish are small (a pool that takes the
+  // runs in this order ends about together); a case's controllers together, in their order
+  std::vector<std::size_t> by_work(cases.size()), order;
+  for (std::size_t c = 0; c < cases.size(); ++c) by_work[c] = c;
+  std::stable_sort(by_work.begin(), by_work.end(), [&](std::size_t a, std::size_t b) { return work[a] > work[b]; });
+  for (const std::size_t c : by_work)
+    for (std::size_t k = 0; k < controllers.size(); ++k) order.push_back(c * controllers.size() + k);
+  return order;
 }
 
 std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
                                   const std::vector<std::string>& controllers, unsigned jobs,
                                   const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
-  check_suite(cases, controllers);
-  const std::size_t total = cases.size() * controllers.size();
+  const std::vector<std::size_t> order = check_suite(cases, controllers);
+  const std::size_t total = order.size();
   std::vector<CaseResult> results(total);
   if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
   std::atomic<std::size_t> next{0};
@@ -202,9 +212,9 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
   std::mutex m;
   std::exception_ptr error;
   auto worker = [&] {
-    for (std::size_t k; (k = next++) < total;) {
+    for (std::size_t q; (q = next++) < total;) {
+      const std::size_t k = order[q];
       try {
-        // controllers vary fastest: the table's rows fill evenly as it runs
         results[k] = run_case(cases[k / controllers.size()], controllers[k % controllers.size()]);
       } catch (...) {
         std::lock_guard lock(m);

@@ -24,6 +24,7 @@
 #include "csv_test_util.hpp"
 #include "ftnav/counters.hpp"
 #include "ftnav/error.hpp"
+#include "ftnav/model.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
 #include "ftnav/suite.hpp"
@@ -220,6 +221,38 @@ TEST_F(RunSuite, OneJobAndTwoJobsGiveTheSameResults) {
     EXPECT_EQ(without_timing((*one_job_)[k].summary), without_timing((*two_jobs_)[k].summary)) << k;
     EXPECT_EQ((*one_job_)[k].straight_line_of, (*two_jobs_)[k].straight_line_of) << k;
   }
+}
+
+TEST(CheckSuite, RunsTheLargestCasesFirstEachWithItsControllersInOrder) {
+  // by agents (kinetic and static) x step budget, as check_suite weighs them: random-40 first;
+  // the two equal circle-4 cases keep their order
+  const auto with = [](const char* scenario, double t_end) {
+    SuiteCase c{scenario, scenario, {}};
+    c.overrides.t_end = t_end;
+    return c;
+  };
+  const std::vector<SuiteCase> cases = {with("circle-4", 1.0), with("random-40", 2.0), with("circle-4", 1.0),
+                                        with("random-10", 2.0)};
+  const std::vector<std::string> controllers = {"lbf", "orca"};
+  std::vector<double> work;
+  for (const SuiteCase& c : cases) {
+    const Scenario s = resolve_scenario(c.scenario, c.overrides);
+    work.push_back(static_cast<double>(s.N() + s.M()) * static_cast<double>(step_budget(s.params)));
+  }
+  const std::vector<std::size_t> order = check_suite(cases, controllers);
+  ASSERT_EQ(order.size(), 8u);
+  std::vector<std::size_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < 8; ++k) EXPECT_EQ(sorted[k], k);  // a permutation of the runs
+  for (std::size_t q = 0; q < 8; q += 2) {
+    EXPECT_EQ(order[q] % 2, 0u);  // a case's controllers together, in their order
+    EXPECT_EQ(order[q + 1], order[q] + 1);
+  }
+  for (std::size_t q = 2; q < 8; q += 2) {
+    const std::size_t a = order[q - 2] / 2, b = order[q] / 2;
+    EXPECT_TRUE(work[a] > work[b] || (work[a] == work[b] && a < b)) << "case " << a << " before case " << b;
+  }
+  EXPECT_EQ(order[0] / 2, 1u);  // random-40: the largest
 }
 
 TEST_F(RunSuite, RowsSumTheirCasesCounters) {

@@ -44,8 +44,10 @@ struct CaseResult {
 };
 
 /// Resolves every case and makes every controller's model of it: InputError (the first bad
-/// case or controller) before anything runs.
-void check_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers);
+/// case or controller) before anything runs. Returns the order to run them in: the runs'
+/// indices (as run_suite numbers them), the largest cases first (agents times step budget),
+/// so that a pool of workers finishes about together.
+std::vector<std::size_t> check_suite(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers);
 
 /// One case run by one controller, recording nothing (a run of run_suite).
 CaseResult run_case(const SuiteCase& c, const std::string& controller);

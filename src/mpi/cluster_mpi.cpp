@@ -157,14 +157,16 @@ void serve(const std::vector<SuiteCase>& cases, const std::vector<std::string>& 
 class Coordinator {
  public:
   Coordinator(const std::vector<SuiteCase>& cases, const std::vector<std::string>& controllers,
+              std::vector<std::size_t> order,
               const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress)
-      : cases_(cases), controllers_(controllers), progress_(progress), total_(cases.size() * controllers.size()),
-        results_(total_) {}
+      : cases_(cases), controllers_(controllers), order_(std::move(order)), progress_(progress),
+        total_(cases.size() * controllers.size()), results_(total_) {}
 
-  /// The next run to hand out, -1 when there is none (all handed out, or an error).
+  /// The next run to hand out (check_suite's order: the largest first), -1 when there is none
+  /// (all handed out, or an error).
   std::int64_t next() {
-    const std::size_t k = next_++;
-    return k < total_ && !failed_ ? static_cast<std::int64_t>(k) : -1;
+    const std::size_t q = next_++;
+    return q < total_ && !failed_ ? static_cast<std::int64_t>(order_[q]) : -1;
   }
 
   /// A finished run, from any thread.
@@ -217,6 +219,7 @@ class Coordinator {
 
   const std::vector<SuiteCase>& cases_;
   const std::vector<std::string>& controllers_;
+  const std::vector<std::size_t> order_;
   const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress_;
   std::size_t total_;
   std::vector<CaseResult> results_;
@@ -323,7 +326,8 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases, const std
                                   const std::function<void(std::size_t, std::size_t, const CaseResult&)>& progress) {
   if (jobs == 0) jobs = default_jobs();
   if (g_world.size == 1) return ftnav::run_suite(cases, controllers, jobs, progress);
-  check_suite(cases, controllers);  // on every rank: bad input fails on each before any message
+  // on every rank: bad input fails on each before any message
+  const std::vector<std::size_t> order = check_suite(cases, controllers);
   // how many threads each rank runs
   std::vector<unsigned> asked(static_cast<std::size_t>(g_world.size));
   MPI_Gather(&jobs, 1, MPI_UNSIGNED, asked.data(), 1, MPI_UNSIGNED, 0, MPI_COMM_WORLD);
@@ -333,7 +337,7 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases, const std
   }
   std::size_t remote = 0;
   for (std::size_t r = 1; r < asked.size(); ++r) remote += asked[r];
-  Coordinator c(cases, controllers, progress);
+  Coordinator c(cases, controllers, order, progress);
   auto* const before = std::signal(SIGTERM, on_job_ended);
   auto results = coordinate(c, jobs, remote);
   std::signal(SIGTERM, before);
