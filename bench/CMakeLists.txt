@@ -16,3 +16,8 @@ target_compile_definitions(ftnav_bench PRIVATE
 add_executable(ftnav_bench_safety_filter bench_safety_filter.cpp)
 target_link_libraries(ftnav_bench_safety_filter PRIVATE ftnav::ftnav benchmark::benchmark)
 target_compile_options(ftnav_bench_safety_filter PRIVATE -Wall -Wextra)
+
+# lbf under the caller's nominal: a new nominal and a step (docs/performance.md, "Safety filter")
+add_executable(ftnav_bench_external_nominal bench_external_nominal.cpp)
+target_link_libraries(ftnav_bench_external_nominal PRIVATE ftnav::ftnav benchmark::benchmark)
+target_compile_options(ftnav_bench_external_nominal PRIVATE -Wall -Wextra)

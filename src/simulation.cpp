@@ -137,7 +137,7 @@ void Simulation::set_nominal(std::span<const double> nominal) {
       throw InputError("set_nominal", "nominal", "not finite at agent row " +
                                                      std::to_string(k / static_cast<std::size_t>(model_.scenario().dimension)));
   state_.nominal.assign(nominal.begin(), nominal.end());
-  state_.stale = true;  // the velocity from the new nominal (the counters are not counted twice)
+  state_.nominal_stale = true;  // the velocity from the new nominal (the counters are not counted twice)
 }
 
 bool Simulation::step() {

@@ -277,11 +277,11 @@ void find_nearest_obstacles(const Scenario& s, const ObstacleMap& map, std::span
   });
 }
 
-void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
-  const ScopedThreads threads(ws.threads);
-  const Scenario& s = model.scenario();
-  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+namespace {
 
+// the stages that read the positions only: neighbours and metrics
+void sense(const Model& model, State& st, Workspace::Impl& ws) {
+  const Scenario& s = model.scenario();
   // stage: neighbours (kinetic agents first, then static, in one grid)
   index_agents(ws.grid, ws.grid_built, s, st.x);
   ws.indexed = &st;
@@ -293,7 +293,13 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   // an edited state is evaluated anew, whose x_new no longer holds the state before)
   update_metrics(model, st, ws);
   ws.within_step = false;
+}
 
+// the stages that decide: control, from the neighbours sense() found, and the stop checks
+void decide(const Model& model, State& st, Workspace::Impl& ws) {
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  st.nominal_stale = false;
   // stage: control
   model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles(), st.nominal},
                              st.controller.get(), st.velocity, st.control);
@@ -327,6 +333,14 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
     return stop(st, "diverged");
   }
   if (st.steps >= model.max_steps() || st.t >= s.params.t_end - 1e-9 * s.params.dt) return stop(st, "t_end");
+}
+
+}  // namespace
+
+void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
+  const ScopedThreads threads(ws.threads);
+  sense(model, st, ws);
+  decide(model, st, ws);
 }
 
 void init(const Model& model, State& st, Workspace& workspace) {
@@ -376,13 +390,20 @@ void init(const Model& model, State& st, Workspace& workspace) {
 void stop(State& state, const std::string& reason) { state.stop_reason = reason; }
 
 void refresh(const Model& model, State& st, Workspace& workspace) {
-  if (!st.stale) return;
+  if (!st.stale && !st.nominal_stale) return;
   // the state was evaluated before: its distances and the controller's work are counted once
   const RunCounters counters = st.counters;
   const ControlStats control = st.control;
-  st.stale = false;
-  workspace.impl().indexed = nullptr;
-  evaluate(model, st, workspace.impl());
+  Workspace::Impl& ws = workspace.impl();
+  if (!st.stale && ws.indexed == &st && ws.indexed_step == st.steps) {
+    // only the nominal changed, and the grid still indexes this state: the velocity again
+    const ScopedThreads threads(ws.threads);
+    decide(model, st, ws);
+  } else {
+    st.stale = st.nominal_stale = false;
+    ws.indexed = nullptr;
+    evaluate(model, st, ws);
+  }
   st.counters = counters;
   st.control = control;
 }

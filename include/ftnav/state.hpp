@@ -128,6 +128,10 @@ struct State {
   /// An edit (edit.hpp) changed the model or the agents since the state was evaluated: step()
   /// evaluates it again first (its neighbours and velocity; the counters are not counted twice).
   bool stale = false;
+  /// Only `nominal` changed since the state was evaluated (Simulation::set_nominal): step()
+  /// computes the velocity again from it, and nothing else (the neighbours, B and the metrics
+  /// do not depend on it). `stale` evaluates everything.
+  bool nominal_stale = false;
   bool agents_changed = false;       ///< an agent was added or removed
 
   // the run's record so far

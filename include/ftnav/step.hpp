@@ -74,8 +74,9 @@ class Workspace {
 void init(const Model& model, State& state, Workspace& ws);
 
 /// Evaluates the state again after an edit (edit.hpp) marked it stale: neighbours, B and the
-/// velocity from the edited model; the state's distances and the controller's counters are
-/// not counted a second time. Nothing if the state is not stale. step() calls it first.
+/// velocity from the edited model; after a new nominal only (State::nominal_stale), the
+/// velocity alone. The state's distances and the controller's counters are not counted a
+/// second time. Nothing if the state is not stale. step() calls it first.
 void refresh(const Model& model, State& state, Workspace& ws);
 
 /// Advances one step (after refresh()). Returns false (and changes nothing) once the run has
