@@ -18,11 +18,11 @@ struct Writer {
     static_assert(std::is_trivially_copyable_v<T>);
     out.append(reinterpret_cast<const char*>(&v), sizeof v);
   }
-  void operator()(bool& v) { scalar(v); }
-  void operator()(int& v) { scalar(v); }
-  void operator()(std::size_t& v) { scalar(v); }
-  void operator()(std::int64_t& v) { scalar(v); }
-  void operator()(double& v) { scalar(v); }
+  template <class T>
+    requires std::is_arithmetic_v<T>
+  void operator()(T& v) {
+    scalar(v);
+  }
   void operator()(std::string& v) {
     scalar(v.size());
     out.append(v);
@@ -56,11 +56,11 @@ struct Reader {
     if (element > 0 && n > in.size() / element) throw IoError("summary message: a length of " + std::to_string(n) + " past its end");
     return n;
   }
-  void operator()(bool& v) { scalar(v); }
-  void operator()(int& v) { scalar(v); }
-  void operator()(std::size_t& v) { scalar(v); }
-  void operator()(std::int64_t& v) { scalar(v); }
-  void operator()(double& v) { scalar(v); }
+  template <class T>
+    requires std::is_arithmetic_v<T>
+  void operator()(T& v) {
+    scalar(v);
+  }
   void operator()(std::string& v) {
     v.resize(count(1));
     take(v.data(), v.size());
