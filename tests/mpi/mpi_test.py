@@ -18,8 +18,11 @@ import tempfile
 import time
 
 SKIP = 77
+# one machine: shared memory and self only, without the cross-memory attach that containers
+# refuse (it would warn on every run)
 ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-           OMPI_MCA_rmaps_base_oversubscribe="1")
+           OMPI_MCA_rmaps_base_oversubscribe="1", OMPI_MCA_btl="self,vader",
+           OMPI_MCA_btl_vader_single_copy_mechanism="none")
 
 
 def mpirun(k, *args, **kw):
@@ -51,12 +54,18 @@ def same_tables(a, b):
     return None
 
 
+def ftnav_lines(stderr):
+    """what ftnav said on stderr: its lines start with "error: " (Open MPI's own warnings, which
+    a machine's setup may add, are not ftnav's)"""
+    return [l for l in stderr.splitlines() if l.startswith("error: ")]
+
+
 def one_line_error(r, code, words):
-    lines = [l for l in r.stderr.splitlines() if l.strip()]
+    lines = ftnav_lines(r.stderr)
     if r.returncode != code:
         return f"exit {r.returncode}, expected {code}; stderr: {r.stderr[-400:]}"
-    if len(lines) != 1 or not lines[0].startswith("error: ") or words not in lines[0]:
-        return f"expected one line 'error: ...{words}...', got: {lines}"
+    if len(lines) != 1 or words not in lines[0]:
+        return f"expected one line 'error: ...{words}...', got: {r.stderr.splitlines()}"
     return None
 
 
@@ -71,8 +80,8 @@ def check_same_results(exe, tmp, command):
         r = mpirun(k, exe, *command, "--out", out, "--quiet", "--jobs", "1")
         if r.returncode != 0:
             return f"{k} ranks: exit {r.returncode}: {r.stderr[-400:]}"
-        if r.stderr.strip():
-            return f"{k} ranks: stderr not empty: {r.stderr[-400:]}"
+        if ftnav_lines(r.stderr):
+            return f"{k} ranks: an error: {r.stderr[-400:]}"
         if diff := same_tables(ref, out):
             return f"{k} ranks: {diff}"
         print(f"  {' '.join(command)}: {k} ranks: tables as one process's")
@@ -147,11 +156,11 @@ def test_rank_dies(exe, tmp):
     time.sleep(1.0)  # well inside the suite (about 10 s)
     os.kill(victim, signal.SIGKILL)
     _, err = p.communicate(timeout=120)
-    lines = [l for l in err.splitlines() if l.strip()]
+    lines = ftnav_lines(err)
     if p.returncode == 0:
         return "exit 0 after a rank died"
     if len(lines) != 1 or "the job ended before the suite did" not in lines[0]:
-        return f"expected one line from rank 0, got: {lines}"
+        return f"expected one line from rank 0, got: {err.splitlines()}"
     left = os.listdir(out) if os.path.isdir(out) else []
     return left and f"left in {out}: {left}"
 
