@@ -22,7 +22,7 @@ flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefin
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_CXX_FLAGS="$flags" -DFTNAV_BUILD_FUZZ=ON -DFTNAV_BUILD_TESTS=OFF \
-  -DFTNAV_BUILD_APPS=OFF -DFTNAV_BUILD_PYTHON=OFF -DFTNAV_BUILD_BENCH=OFF >/dev/null
+  -DFTNAV_BUILD_APPS=OFF -DFTNAV_BUILD_PYTHON=OFF -DFTNAV_BUILD_BENCH=OFF -DFTNAV_MPI=OFF >/dev/null
 names=()
 for t in $targets; do names+=("${t}_fuzz"); done
 cmake --build "$build" -j"${FTNAV_FUZZ_JOBS:-2}" --target "${names[@]}" >/dev/null
