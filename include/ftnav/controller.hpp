@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -52,6 +53,14 @@ class Controller {
   /// Whether steps are certified (no pair closer than d_c during a step) unless the
   /// scenario says otherwise: the paper's plain Euler does not, lbf does.
   virtual bool certified_by_default() const { return false; }
+  /// How far other kinetic agents reach into an agent's velocity [m]: v_i depends on the
+  /// kinetic agents within this centre distance of x_i (their positions, last velocities and
+  /// arrival), on the static agents and obstacles (the model's), on its own memory, and on
+  /// nothing farther (tests/interaction_range_test.cpp moves every agent beyond it and finds
+  /// v_i's bits unchanged). Infinity: it reads its nearest agent wherever that is (lbf,
+  /// lbf-paper, gradient). A run split across machines needs this deep a halo beside the
+  /// longest step (docs/scale-out.md).
+  virtual double interaction_range(const Scenario&) const { return std::numeric_limits<double>::infinity(); }
   /// The workspace of one run of this controller on `scenario`; nullptr if it needs none.
   virtual std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const { return nullptr; }
   /// Writes v (N x dimension) [m/s] for every kinetic agent from the world at time t.

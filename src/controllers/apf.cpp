@@ -61,6 +61,8 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
  public:
   Apf(const Scenario& s, const ApfOptions& o) : o_(o), excess_(s.largest_excess()) {}
   std::string_view name() const override { return "apf"; }
+  // repulsion from clearances below rho0: centres within d_c + rho0, grown by both radii over r
+  double interaction_range(const Scenario& s) const override { return s.params.d_c + 2.0 * excess_ + o_.rho0; }
   bool uses_barrier() const override { return false; }
   // ControllerImpl calls it with the scenario's dimension
   template <int D>

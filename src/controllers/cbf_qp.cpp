@@ -211,6 +211,8 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
     uniform_ = s.default_radii();
   }
   std::string_view name() const override { return "cbf-qp"; }
+  // the sensing radius, grown by the radii over r of both agents of a pair (its query)
+  double interaction_range(const Scenario&) const override { return o_.sensing_radius + 2.0 * excess_; }
   bool uses_barrier() const override { return false; }
   // beta(h) [m^2/s] of the certificate, with the discrete-time cap for h >= 0
   double beta(double h, double dt) const {
