@@ -6,19 +6,24 @@
 # (ftnav suite obstacles) into docs/results/obstacles/ and between the obstacles markers.
 # Takes about 40 minutes on 2 cores (the matched part 20). Usage: scripts/results.sh [CONTROLLERS] [PARTS]
 # (PARTS: a comma-separated subset of results,matched,obstacles; default all three)
+# Over MPI ranks (docs/scale-out.md), the same tables: FTNAV_MPIRUN="mpirun -q -np 16 --hostfile
+# hosts" scripts/results.sh (the launcher and its options, put before every suite).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 controllers="${1:-lbf-paper,gradient,lbf,orca,cbf-qp,apf}"
 scripts/setup.sh
 scripts/build.sh
 ftnav=build/release/apps/ftnav
+read -r -a launch <<< "${FTNAV_MPIRUN:-}"  # empty: one process
+suite() { "${launch[@]}" "$ftnav" suite "$@"; }
 parts="${2:-results,matched,obstacles}"
 has() { [[ ",$parts," == *",$1,"* ]]; }
-if has results; then "$ftnav" suite all --controllers "$controllers" --out docs/results; fi
-if has matched; then "$ftnav" suite matched --controllers lbf,orca,cbf-qp,apf --out docs/results/matched; fi
-if has obstacles; then "$ftnav" suite obstacles --controllers "$controllers" --out docs/results/obstacles; fi
+if has results; then suite all --controllers "$controllers" --out docs/results; fi
+if has matched; then suite matched --controllers lbf,orca,cbf-qp,apf --out docs/results/matched; fi
+if has obstacles; then suite obstacles --controllers "$controllers" --out docs/results/obstacles; fi
 machine="Machine: $(lscpu | sed -n 's/^Model name:[[:space:]]*//p' | head -1), $(nproc) cores;"\
 " ftnav $("$ftnav" --version | cut -d' ' -f2), commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)."
+[ ${#launch[@]} -eq 0 ] || machine="$machine Over MPI: ${launch[*]}."
 for part in results matched obstacles; do
   has "$part" || continue
   dir=docs/results

@@ -29,7 +29,7 @@ struct Writer {
   }
   void operator()(std::vector<double>& v) {
     scalar(v.size());
-    out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
+    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
   }
   template <class T, class F>
   void list(std::vector<T>& v, F&& each) {
@@ -43,6 +43,7 @@ struct Reader {
   void take(void* to, std::size_t bytes) {
     if (in.size() < bytes) throw IoError("summary message: truncated (" + std::to_string(in.size()) + " bytes left, " +
                                          std::to_string(bytes) + " needed)");
+    if (bytes == 0) return;  // an empty string's or vector's data() may be null
     std::memcpy(to, in.data(), bytes);
     in.remove_prefix(bytes);
   }

@@ -79,6 +79,7 @@ struct Outcome {
 };
 
 std::string straight_lines_bytes(const std::vector<double>& v) {
+  if (v.empty()) return {};  // its data() may be null
   return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
 }
 
@@ -213,7 +214,8 @@ class Coordinator {
     r.summary = unpack_summary(std::string_view(o.bytes).substr(sizeof n, n));
     const std::string_view lines = std::string_view(o.bytes).substr(sizeof n + n);
     r.straight_line_of.resize(lines.size() / sizeof(double));
-    std::memcpy(r.straight_line_of.data(), lines.data(), r.straight_line_of.size() * sizeof(double));
+    if (!r.straight_line_of.empty())
+      std::memcpy(r.straight_line_of.data(), lines.data(), r.straight_line_of.size() * sizeof(double));
     if (progress_) progress_(++done_, total_, r);
   }
 
