@@ -129,9 +129,9 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       query_radius_ = std::max(query_radius_, o_.time_horizon_obst * fastest + static_combined_radius(s, largest, k));
   }
   std::string_view name() const override { return "orca"; }
-  // one query per agent finds every neighbour it uses (kinetic within neighbor_dist; arrived
-  // and static ones within the obstacle range)
-  double interaction_range(const Scenario&) const override { return query_radius_; }
+  // kinetic neighbours, arrived ones too, within neighbor_dist (the static ones, farther, are
+  // the model's)
+  double interaction_range(const Scenario&) const override { return o_.neighbor_dist; }
   bool uses_barrier() const override { return false; }
 
   // Over 80 lines: the per-agent stages of RVO2's computeNewVelocity (neighbours, half-spaces,
