@@ -76,11 +76,13 @@ TEST(BuiltinWorld, CertifiedStepsNeverCrossAThinWall) {
   const std::string doc = R"({"name": "wall", "workspace": {"none": {}}, "dt": 0.5, "t_end": 40,
     "obstacles": [{"segment": [[0, -3], [0, 3]]}],
     "agents": [{"start": [-6, 0.2], "goal": [6, 0.2]}, {"start": [-6, 20], "goal": [6, 20]}]})";
-  const RunResult r = run(doc + ".json", "lbf", "--set max_speed=40");
+  // no speed limit: up to 34 m/s, steps of 17 m (with a limit lbf keeps 3.6 m from the wall
+  // and no step needs shortening)
+  const RunResult r = run(doc + ".json", "lbf", "");
   EXPECT_TRUE(r.summary["all_arrived"].get<bool>());
   EXPECT_EQ(r.summary["safety_violations"], 0);
   EXPECT_GE(r.verify.min_obstacle_clearance, 0.0);
-  EXPECT_GT(r.summary["rejected_steps"].get<int>(), 0);  // 20 m steps had to be shortened
+  EXPECT_GT(r.summary["rejected_steps"].get<int>(), 0);  // long steps had to be shortened
 }
 
 // a controller that ignores an obstacle: the counters and verify say so

@@ -146,6 +146,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     BarrierTerms<D> b;
     Vec<D> v_nom;
     double rate;  ///< k1 ||g||^(alpha+1)
+    double push = 0.0;  ///< [m/s] a detour's push along detour_side; 0: no detour
   };
 
   template <int D>
@@ -166,14 +167,61 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       r.v_nom = in.nominal.empty() ? Vec<D>::Zero() : Vec<D>(row<D>(in.nominal.data(), i));
       return r;
     }
-    if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0) {
-      // the speed the attractive part alone would command, around the neighbour
-      const double speed = p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
-      const Vec<D> turn = left_of<D>(r.b.u);
-      r.v_nom += speed * (j == BarrierNeighbor::kObstacle ? along_obstacle<D>(r.b, turn) : turn);
+    // with a speed limit the nominal is the law saturated at it: speed min(v_max, k1 ||e||^alpha)
+    const double limit = s.speed_limit(i, o_.v_max);
+    if (const double speed = r.v_nom.norm(); limit > 0.0 && speed > limit) r.v_nom *= limit / speed;
+    // a detour's push along its side (detour_side, once the crowd rows are known), round a
+    // neighbour within the clearance radius only: farther, the detour is the nominal at level 2
+    // (a stall of B between two distant neighbours, which a push round one of them 18 m away
+    // turned into a run 15 s from the goal: random-20-51 at 5 m/s, stop 17)
+    const double reach = o_.clearance_radius + (s.radius_of(i) - p.r) + (j == BarrierNeighbor::kObstacle ? -p.r : s.radius_of(j) - p.r);
+    if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0 && (limit == 0.0 || r.b.d <= reach)) {
+      // with a limit: kDetourPush v_max, which the speed rows bring back within the limit (the
+      // projection keeps most of the push: the detour turns the nominal by about
+      // atan(kDetourPush)); without: the speed the attractive part alone would command
+      r.push = limit > 0.0 ? kDetourPush * limit : p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
     }
     return r;
   }
+
+  // The detour's side, a unit vector. Round one neighbour: left of u (round an obstacle point:
+  // along its surface towards the target). Pressed into a notch, against two or more neighbours
+  // within kTight d_c of their floors (arrived agents side by side with a gap too narrow to
+  // pass), the tangent round the nearest may run into another one, where the projection stops
+  // the agent dead and the detour never frees it (dense-400 at 5 m/s, stop 17): the side is then
+  // the left tangent of the first of them, nearest first, that approaches none of the others, or
+  // if each one does (a pocket) straight out, along the sum of their u. ca, cb: the crowd rows
+  // (-u_k . v <= cb_k, cb_k = share kappa (d_k - floor_k)), closest first.
+  template <int D>
+  Vec<D> detour_side(const Scenario& s, const BarrierTerms<D>& b, std::size_t j, double floor, const Vec<D>* ca,
+                     const double* cb, int c) const {
+    const Vec<D> turn = left_of<D>(b.u), side = j == BarrierNeighbor::kObstacle ? along_obstacle<D>(b, turn) : turn;
+    const double tight = kTight * s.params.d_c;
+    if (!(b.d - floor <= tight)) return side;
+    Vec<D> u[1 + kCrowd];
+    int k = 0;
+    u[k++] = b.u;
+    for (int q = 0; q < c; ++q)
+      if (cb[q] <= o_.kappa * tight) u[k++] = -ca[q];
+    if (k < 2) return side;
+    for (int a = 0; a < k; ++a) {
+      const Vec<D> t = a == 0 ? side : left_of<D>(u[a]);
+      bool free = true;
+      for (int q = 0; q < k && free; ++q) free = q == a || t.dot(u[q]) >= 0.0;
+      if (free) return t;
+    }
+    Vec<D> out = Vec<D>::Zero();
+    for (int q = 0; q < k; ++q) out += u[q];
+    return out.norm() > 0.0 ? Vec<D>(out.normalized()) : side;
+  }
+  static constexpr double kTight = 0.1;  ///< a neighbour within kTight d_c of its floor presses on the agent
+
+  // A detour under a speed limit pushes sideways at kDetourPush v_max before the limit: measured
+  // on the matched suite at 5 m/s (30 random-20 seeds, circles, 3 dense-200 seeds), a push of 1
+  // v_max left circle-64 jammed (6 of 64 arrived), 3 and 10 arrived in 52.8 and 51.9 s, every
+  // case arrived; the same turn at the nominal's own speed (no push beyond the limit) arrived
+  // in 1 of 3 dense-200 seeds.
+  static constexpr double kDetourPush = 3.0;
 
   // The detour's direction round an obstacle (i's barrier neighbour is an obstacle point):
   // along its surface on the side towards the target. left_of(u) alone may turn away from it
@@ -255,7 +303,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const std::size_t n = in.scenario.N();
     const double floor = clearance_floor(in.scenario, i, j);
     const Vec<D> x_j = neighbor_position<D>(in, i, j);
-    const Rows<D> r = rows_of<D>(in, memory[i], i, j, x_j);
+    Rows<D> r = rows_of<D>(in, memory[i], i, j, x_j);
     if (r.b.e2 == 0.0) {
       row<D>(v.data(), i).setZero();
       return;
@@ -263,12 +311,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     Vec<D> ca[kCrowd];
     double cb[kCrowd];
     const int c = crowd_rows<D>(in, i, j, j, ca, cb);
+    if (r.push > 0.0) r.v_nom += r.push * detour_side<D>(in.scenario, r.b, j, floor, ca, cb, c);
     const double hv = r.b.h.dot(v_j);
     const bool j_moving = j < n && !in.state.arrived[j];
     SmallVec w0 = r.v_nom, w(D);
     // the caller's nominal keeps the clearance rows only (levels 2 and 3): B is the caller's
     int level = memory[i].detour_left > 0.0 || o_.external_nominal ? 2 : 0;
-    bool rate_dropped = false;  // at level 0, for the speed limit
     for (;; ++level) {
       const int m = (level < 2 ? 2 : 1) + c;
       SmallRows A(m, D);
@@ -285,24 +333,25 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         b(m - 1) = level == 0 ? -r.rate - hv : -hv;
       }
       const double bound = 2.0 * (r.v_nom.norm() + v_j.norm());
-      const bool ok = project_onto_polyhedron(w0, A, b, w) && (level > 0 || !retreats<D>(w, r.b.e)) &&
-                      (level >= 2 || w.norm() <= bound);
+      // the speed limit joins the level's rows (project_within_speed); a level whose rows cannot
+      // hold within it gives way, but for the clearance levels, where the limit wins
+      const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
+      bool ok = project_onto_polyhedron(w0, A, b, w), slowed = false, held = true;
+      if (ok && limit[0] > 0.0 && w.norm() > limit[0]) {
+        slowed = true;
+        held = project_within_speed(w0, A, b, w, D, limit);
+      }
+      ok = ok && (held || level >= 2) && (level > 0 || !retreats<D>(w, r.b.e)) && (level >= 2 || w.norm() <= bound);
       if (ok || level == 3) {
         if (!ok) w.setZero();  // cannot happen (0 is feasible at level 3); a guard
-        const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
-        if (limit[0] > 0.0 && w.norm() > limit[0]) {
-          if (level == 0) {  // the hard rows: safety and clearance; the rate is given up
-            b(m - 1) = -hv;
-            rate_dropped = true;
-          }
+        if (ok && slowed) {
           ++stats.speed_limited;
-          if (!limit_speed(A, b, w, D, limit)) ++stats.barrier_relaxed;
+          if (!held) ++stats.barrier_relaxed;
         }
         break;
       }
     }
-    // a rate row dropped for the speed limit is given up as at level 1, and counted so
-    count_level(rate_dropped ? 1 : level, memory[i].detour_left > 0.0, stats);
+    count_level(level, memory[i].detour_left > 0.0, stats);
     row<D>(v.data(), i) = w.template head<D>();
   }
 
@@ -310,15 +359,17 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   void solve_pair(const ControlInput& in, const std::vector<Memory>& memory, std::size_t i, std::size_t j,
                   std::span<double> v, ControlStats& stats) const {
     const Vec<D> x_i = row<D>(in.state.x.data(), i), x_j = row<D>(in.state.x.data(), j);
-    const Rows<D> ri = rows_of<D>(in, memory[i], i, j, x_j), rj = rows_of<D>(in, memory[j], j, i, x_i);
+    Rows<D> ri = rows_of<D>(in, memory[i], i, j, x_j), rj = rows_of<D>(in, memory[j], j, i, x_i);
     Vec<D> cai[kCrowd], caj[kCrowd];
     double cbi[kCrowd], cbj[kCrowd];
     const int ci = crowd_rows<D>(in, i, j, j, cai, cbi), cj = crowd_rows<D>(in, j, i, i, caj, cbj);
+    const double floor = clearance_floor(in.scenario, i, j);
+    if (ri.push > 0.0) ri.v_nom += ri.push * detour_side<D>(in.scenario, ri.b, j, floor, cai, cbi, ci);
+    if (rj.push > 0.0) rj.v_nom += rj.push * detour_side<D>(in.scenario, rj.b, i, floor, caj, cbj, cj);
     SmallVec w0(2 * D), w(2 * D);
     w0 << ri.v_nom, rj.v_nom;
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
     int level = detour || o_.external_nominal ? 2 : 0;
-    bool rate_dropped = false;  // at level 0, for the speed limit
     for (;; ++level) {
       // rows: clearance of the pair, crowd rows of each, then (agents not at their goal) each
       // agent's barrier row
@@ -336,7 +387,6 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         A.row(m).template tail<D>() = caj[q].transpose();
         b(m++) = cbj[q];
       }
-      const int hard = m;
       if (level < 2) {
         if (ri.b.e2 > 0.0) {
           A.row(m) << ri.b.g.transpose(), ri.b.h.transpose();
@@ -348,30 +398,31 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         }
       }
       const SmallRows Am = A.topRows(m);
-      SmallRhs bm = b.head(m);
+      const SmallRhs bm = b.head(m);
       const double bound = 2.0 * (ri.v_nom.norm() + rj.v_nom.norm());
-      const bool ok = project_onto_polyhedron(w0, Am, bm, w) &&
-                      (level > 0 || (!retreats<D>(w.template head<D>(), ri.b.e) &&
-                                     !retreats<D>(w.template tail<D>(), rj.b.e))) &&
-                      (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound));
+      // the speed limits join the rows, as for one agent (solve_single)
+      const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
+      bool ok = project_onto_polyhedron(w0, Am, bm, w), slowed = false, held = true;
+      if (ok && ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
+                 (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1]))) {
+        slowed = true;
+        held = project_within_speed(w0, Am, bm, w, D, limit);
+      }
+      ok = ok && (held || level >= 2) &&
+           (level > 0 || (!retreats<D>(w.template head<D>(), ri.b.e) && !retreats<D>(w.template tail<D>(), rj.b.e))) &&
+           (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound));
       if (ok || level >= 2) {
         // level 2 is the pair's clearance and crowd rows, which w = 0 always meets
         if (!ok) w.setZero();
-        const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
-        if ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
-            (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1])) {
-          if (level == 0 && m > hard) {  // the rates are given up: B non-increasing stays hard
-            bm.tail(m - hard).setZero();
-            rate_dropped = true;
-          }
+        if (ok && slowed) {
           stats.speed_limited += 2;  // both agents' velocities move to the limit together
-          if (!limit_speed(Am, bm, w, D, limit)) ++stats.barrier_relaxed;
+          if (!held) ++stats.barrier_relaxed;
         }
         break;
       }
     }
-    count_level(rate_dropped && ri.b.e2 > 0.0 ? 1 : level, detour, stats);
-    count_level(rate_dropped && rj.b.e2 > 0.0 ? 1 : level, detour, stats);
+    count_level(level, detour, stats);
+    count_level(level, detour, stats);
     row<D>(v.data(), i) = w.template head<D>();
     row<D>(v.data(), j) = w.template tail<D>();
     if (ri.b.e2 == 0.0) row<D>(v.data(), i).setZero();
@@ -417,7 +468,11 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   }
 
   // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must
-  // have come deadlock_progress closer to its goal; if not, it detours for one window.
+  // have come closer to its goal by deadlock_progress, and with a speed limit by at most 2 % of
+  // what the limit allows in a window (kProgressShare v_max window); if not, it detours for one
+  // window. (Exempting an agent whose nearest agent progressed, "yielding", cut detections on
+  // random-20 from 188 to 41 in 30 seeds but left circle-64 and one random-20 case unarrived.)
+  static constexpr double kProgressShare = 0.02;
   template <int D>
   void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -440,7 +495,10 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       }
       m.detour_left = std::max(0.0, m.detour_until - t);
       if (t - m.check_time < o_.deadlock_window) continue;
-      const bool progressed = m.check_error - err >= o_.deadlock_progress;
+      const double limit = s.speed_limit(i, o_.v_max);
+      const double need = limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window)
+                                      : o_.deadlock_progress;
+      const bool progressed = m.check_error - err >= need;
       if (progressed && m.detoured && m.detour_left == 0.0) {
         ++stats.deadlocks_resolved;
         m.detoured = false;

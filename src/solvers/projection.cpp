@@ -127,4 +127,34 @@ bool limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, co
   return !over;
 }
 
+bool project_within_speed(const SmallVec& w0, const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim,
+                          const double* limit, int cuts) {
+  const int blocks = static_cast<int>(w.size()) / dim;
+  SmallRows Ac = A;
+  SmallRhs bc = b;
+  for (int round = 0; round < cuts; ++round) {
+    int over = 0;
+    for (int blk = 0; blk < blocks; ++blk)
+      over += limit[blk] > 0.0 && w.segment(blk * dim, dim).norm() > limit[blk];
+    if (over == 0) return true;
+    if (Ac.rows() + over > kMaxRows) break;
+    const Eigen::Index m = Ac.rows();
+    Ac.conservativeResize(m + over, Eigen::NoChange);
+    bc.conservativeResize(m + over);
+    Eigen::Index k = m;
+    for (int blk = 0; blk < blocks; ++blk) {
+      const auto seg = w.segment(blk * dim, dim);
+      const double nrm = seg.norm();
+      if (!(limit[blk] > 0.0 && nrm > limit[blk])) continue;
+      Ac.row(k).setZero();
+      Ac.row(k).segment(blk * dim, dim) = (seg / nrm).transpose();
+      bc(k++) = limit[blk];
+    }
+    SmallVec next(w.size());
+    if (!project_onto_polyhedron(w0, Ac, bc, next)) break;  // the cuts leave nothing: limit_speed decides
+    w = next;
+  }
+  return limit_speed(A, b, w, dim, limit);
+}
+
 }  // namespace ftnav

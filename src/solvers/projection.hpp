@@ -28,4 +28,13 @@ bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const Small
 /// per block and a row may be broken (lbf counts it as barrier_relaxed).
 bool limit_speed(const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim, const double* limit);
 
+/// w, the projection of w0 onto A w <= b, brought within the speed limits (limit_speed's
+/// blocks) as rows: while a block is too fast, the cut w_hat_blk . v_blk <= limit (its current
+/// direction) joins the rows and w0 is projected again (at most `cuts` rounds, while there is
+/// room for rows), so the result is the projection onto the rows and the cuts, an outer
+/// approximation of the ball that each round tightens; limit_speed guards the end. Returns
+/// false as limit_speed does: the rows cannot hold within the limits.
+bool project_within_speed(const SmallVec& w0, const SmallRows& A, const SmallRhs& b, SmallVec& w, int dim,
+                          const double* limit, int cuts = 2);
+
 }  // namespace ftnav
