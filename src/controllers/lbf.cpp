@@ -26,6 +26,7 @@
 // of that order over the threads (solvers/task_levels.hpp). Optional speed limit v_max (the hard
 // rows kept). Deadlocks (no progress over a window) get a detour: a tangential push around the
 // nearest agent with a fixed rotational sense, starting at level 2, with the clearance still hard.
+#include <algorithm>
 #include <cmath>
 
 #include "solvers/clearance_rows.hpp"
@@ -185,34 +186,52 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   }
 
   // The detour's side, a unit vector. Round one neighbour: left of u (round an obstacle point:
-  // along its surface towards the target). Pressed into a notch, against two or more neighbours
-  // within kTight d_c of their floors (arrived agents side by side with a gap too narrow to
-  // pass), the tangent round the nearest may run into another one, where the projection stops
-  // the agent dead and the detour never frees it (dense-400 at 5 m/s, stop 17): the side is then
-  // the left tangent of the first of them, nearest first, that approaches none of the others, or
-  // if each one does (a pocket) straight out, along the sum of their u. ca, cb: the crowd rows
-  // (-u_k . v <= cb_k, cb_k = share kappa (d_k - floor_k)), closest first.
+  // along its surface towards the target). Pressed into a notch, against two or more agents
+  // within kTight d_c of their floors at once (arrived agents side by side with a gap too
+  // narrow to pass), the tangent round the nearest may run into another one, where the
+  // projection stops the agent dead and the detour never frees it (dense-400 at 5 m/s, stop
+  // 17). The side is then the left tangent round the first of them, nearest first, that is
+  // free: moving along it approaches none of the others, or its circle (centre the contact,
+  // radius the agent's distance to it) keeps each of them beyond its safety distance; if none
+  // is (a pocket), straight out along the sum of their u.
   template <int D>
-  Vec<D> detour_side(const Scenario& s, const BarrierTerms<D>& b, std::size_t j, double floor, const Vec<D>* ca,
-                     const double* cb, int c) const {
-    const Vec<D> turn = left_of<D>(b.u), side = j == BarrierNeighbor::kObstacle ? along_obstacle<D>(b, turn) : turn;
+  Vec<D> detour_side(const ControlInput& in, std::size_t i, const BarrierTerms<D>& b, std::size_t j) const {
+    const Scenario& s = in.scenario;
+    const Vec<D> turn = left_of<D>(b.u);
+    if (j == BarrierNeighbor::kObstacle) return along_obstacle<D>(b, turn);
     const double tight = kTight * s.params.d_c;
-    if (!(b.d - floor <= tight)) return side;
-    Vec<D> u[1 + kCrowd];
-    int k = 0;
-    u[k++] = b.u;
-    for (int q = 0; q < c; ++q)
-      if (cb[q] <= o_.kappa * tight) u[k++] = -ca[q];
-    if (k < 2) return side;
-    for (int a = 0; a < k; ++a) {
-      const Vec<D> t = a == 0 ? side : left_of<D>(u[a]);
+    if (!(b.d - clearance_floor(s, i, j) <= tight)) return turn;
+    struct Contact {
+      Vec<D> x, u;
+      double d;
+      std::size_t k;
+    };
+    constexpr int kMost = 13;  // pressing agents of equal radii: at most 6 in 2D, 12 in 3D
+    Contact c[kMost];
+    int count = 0;
+    c[count++] = {Vec<D>(row<D>(agent_position(s, in.state, j), 0)), b.u, b.d, j};
+    const Vec<D> x_i = row<D>(in.state.x.data(), i);
+    const double reach = s.params.d_c + (s.radius_of(i) - s.params.r) + excess_ + tight;
+    in.grid.for_each_within(x_i.data(), reach, [&](std::size_t k, double d2) {
+      const double d = std::sqrt(d2);
+      if (k == i || k == j || count == kMost || !(d - clearance_floor(s, i, k) <= tight) || !(d > 0.0)) return;
+      const Vec<D> x_k = row<D>(agent_position(s, in.state, k), 0);
+      c[count++] = {x_k, Vec<D>((x_i - x_k) / d), d, k};
+    });
+    if (count < 2) return turn;
+    // nearest first, ties to the lowest index (the grid's order is its own)
+    std::sort(c + 1, c + count, [](const Contact& x, const Contact& y) { return x.d < y.d || (x.d == y.d && x.k < y.k); });
+    for (int a = 0; a < count; ++a) {
+      const Vec<D> t = a == 0 ? turn : left_of<D>(c[a].u);
       bool free = true;
-      for (int q = 0; q < k && free; ++q) free = q == a || t.dot(u[q]) >= 0.0;
+      for (int q = 0; q < count && free; ++q)
+        free = q == a || t.dot(c[q].u) >= 0.0 ||
+               (c[a].x - c[q].x).norm() - c[a].d >= clearance_floor(s, i, c[q].k);
       if (free) return t;
     }
     Vec<D> out = Vec<D>::Zero();
-    for (int q = 0; q < k; ++q) out += u[q];
-    return out.norm() > 0.0 ? Vec<D>(out.normalized()) : side;
+    for (int q = 0; q < count; ++q) out += c[q].u;
+    return out.norm() > 0.0 ? Vec<D>(out.normalized()) : turn;
   }
   static constexpr double kTight = 0.1;  ///< a neighbour within kTight d_c of its floor presses on the agent
 
@@ -311,7 +330,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     Vec<D> ca[kCrowd];
     double cb[kCrowd];
     const int c = crowd_rows<D>(in, i, j, j, ca, cb);
-    if (r.push > 0.0) r.v_nom += r.push * detour_side<D>(in.scenario, r.b, j, floor, ca, cb, c);
+    if (r.push > 0.0) r.v_nom += r.push * detour_side<D>(in, i, r.b, j);
     const double hv = r.b.h.dot(v_j);
     const bool j_moving = j < n && !in.state.arrived[j];
     SmallVec w0 = r.v_nom, w(D);
@@ -363,9 +382,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     Vec<D> cai[kCrowd], caj[kCrowd];
     double cbi[kCrowd], cbj[kCrowd];
     const int ci = crowd_rows<D>(in, i, j, j, cai, cbi), cj = crowd_rows<D>(in, j, i, i, caj, cbj);
-    const double floor = clearance_floor(in.scenario, i, j);
-    if (ri.push > 0.0) ri.v_nom += ri.push * detour_side<D>(in.scenario, ri.b, j, floor, cai, cbi, ci);
-    if (rj.push > 0.0) rj.v_nom += rj.push * detour_side<D>(in.scenario, rj.b, i, floor, caj, cbj, cj);
+    if (ri.push > 0.0) ri.v_nom += ri.push * detour_side<D>(in, i, ri.b, j);
+    if (rj.push > 0.0) rj.v_nom += rj.push * detour_side<D>(in, j, rj.b, i);
     SmallVec w0(2 * D), w(2 * D);
     w0 << ri.v_nom, rj.v_nom;
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
