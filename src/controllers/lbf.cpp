@@ -64,6 +64,8 @@ struct Memory {
   double detour_until = 0.0;  ///< [s]
   double detour_left = 0.0;   ///< [s] > 0 while detouring
   bool detoured = false;      ///< detected and not yet resolved
+  double detour_error = 0.0;  ///< [m] distance to the goal when the detour began
+  std::uint32_t detour_windows = 0;  ///< windows the detour has lasted
   std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
 };
 
@@ -491,6 +493,13 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // window. (Exempting an agent whose nearest agent progressed, "yielding", cut detections on
   // random-20 from 188 to 41 in 30 seeds but left circle-64 and one random-20 case unarrived.)
   static constexpr double kProgressShare = 0.02;
+  // A detour under a limit lasts at most the windows in which the agent would go
+  // kDetourReach d_c at full speed (and at least 4): a goal no way round reaches gets a fresh
+  // detection, and a detour from where the agent is then.
+  static constexpr double kDetourReach = 20.0;
+  std::uint32_t detour_windows_most(const Scenario& s, double limit) const {
+    return static_cast<std::uint32_t>(std::max(4.0, std::ceil(kDetourReach * s.params.d_c / (limit * o_.deadlock_window))));
+  }
   template <int D>
   void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
     const Scenario& s = in.scenario;
@@ -517,7 +526,15 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const double need = limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window)
                                       : o_.deadlock_progress;
       const bool progressed = m.check_error - err >= need;
-      if (progressed && m.detoured && m.detour_left == 0.0) {
+      if (limit > 0.0 && m.detoured && m.detour_left == 0.0 && !(err < m.detour_error - need) &&
+          m.detour_windows < detour_windows_most(s, limit)) {
+        // Bug's rule: the detour goes on until the agent is closer to its goal than where it
+        // began (a window's push round a pocket of arrived agents left it where the barrier
+        // row led it back in: dense-400-5 at 5 m/s, stop 17); not counted again
+        ++m.detour_windows;
+        m.detour_until = t + o_.deadlock_window;
+        m.detour_left = o_.deadlock_window;
+      } else if (progressed && m.detoured && m.detour_left == 0.0) {
         ++stats.deadlocks_resolved;
         m.detoured = false;
       } else if (!progressed && m.detour_left == 0.0) {
@@ -525,6 +542,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         m.detoured = true;
         m.detour_until = t + o_.deadlock_window;
         m.detour_left = o_.deadlock_window;
+        m.detour_error = err;
+        m.detour_windows = 1;
       }
       m.check_time = t;
       m.check_error = err;
