@@ -384,17 +384,19 @@ TEST(LbfRun, SpeedLimitHolds) {
   EXPECT_EQ(m.control.speed_limited, r.control.speed_limited);
 }
 
-// Two agents 100 m apart, each 60 m from its goal, limited to 2 m/s: every step is a level-0
-// projection (nothing near) too fast for the limit, so the finite-time rate is given up in every
-// speed-limited agent-step, and each one counts as rate_relaxed (it was once not counted). The two
-// are a mutual nearest pair, solved together: the pair counts two agent-steps.
+// Two agents 100 m apart, each 60 m from its goal, limited to 2 m/s: nothing near, so each
+// step's level 0 asks for the finite-time rate, which needs more speed than the limit allows:
+// the level gives way to level 1 (the saturated nominal, within the limit), and every agent-step
+// counts as rate_relaxed (once it was not counted); the limit itself then changes nothing
+// (speed_limited 0: the nominal is saturated at it). The two are a mutual nearest pair, solved
+// together: the pair counts two agent-steps.
 TEST(LbfRun, RateGivenUpForTheSpeedLimitIsCounted) {
   const Scenario s = load(R"({"R": 200, "dt": 0.01, "t_end": 5, "max_speed": 2, "fence": false,
     "agents": [{"start": [-50, 0], "goal": [-50, 60]}, {"start": [50, 0], "goal": [50, -60]}]})");
   const Summary r = run(s);
   ASSERT_EQ(r.steps, 500);
-  EXPECT_EQ(r.control.speed_limited, 2 * (r.steps + 1));  // every evaluation, the first included
-  EXPECT_EQ(r.control.rate_relaxed, r.control.speed_limited);
+  EXPECT_EQ(r.control.rate_relaxed, 2 * (r.steps + 1));  // every evaluation, the first included
+  EXPECT_EQ(r.control.speed_limited, 0);
   EXPECT_EQ(r.control.barrier_relaxed, 0);
   EXPECT_NEAR(r.max_speed, 2.0, 1e-9);
 }
@@ -422,6 +424,42 @@ TEST(LbfRun, SymmetricHeadOnSwap) {
   EXPECT_TRUE(r.all_arrived) << "the symmetric swap did not arrive: " << r.stop_reason << ", deadlocks "
                              << r.control.deadlocks_detected << " detected, " << r.control.deadlocks_resolved
                              << " resolved";
+}
+
+// (i) issue 15: escapes under a speed limit. A notch: the goal lies behind two static agents
+// 3.5 m apart (the agent needs 2 d_c = 4 m to pass between them); pressed into it, the tangent
+// round the nearest runs into the other and the projection stopped the agent dead, detour after
+// detour. The detour now takes the free tangent, round the other one. A pocket of four static
+// agents whose one way out leads away from the goal: the detour lasts until the agent is
+// closer to its goal than where it began (a window's push once left it where the barrier rows
+// led it back in). Both were stuck for good before (6.97 m from the goal after 40 and 60 s).
+TEST(LbfRun, LimitedAgentLeavesANotchAndAPocketOfStaticAgents) {
+  const char* notch = R"({"R": 30, "dt": 0.01, "t_end": 40, "max_speed": 2, "fence": false,
+    "static_agents": [{"position": [0, 1.75]}, {"position": [0, -1.75]}],
+    "agents": [{"start": [-10, 0], "goal": [6, 0]}]})";
+  const char* pocket = R"({"R": 30, "dt": 0.01, "t_end": 60, "max_speed": 2, "fence": false,
+    "static_agents": [{"position": [0, 1.75]}, {"position": [0, -1.75]}, {"position": [-2.9, 3.4]},
+                      {"position": [-2.9, -3.4]}],
+    "agents": [{"start": [-4, 0], "goal": [6, 0.2]}]})";
+  for (const char* doc : {notch, pocket}) {
+    const Summary r = run(load(doc));
+    report(r);
+    EXPECT_TRUE(r.all_arrived) << r.stop_reason;
+    EXPECT_GE(r.control.deadlocks_detected, 1);  // it was stuck once: the detour freed it
+    EXPECT_EQ(r.counters.safety_violations, 0);
+    EXPECT_GE(r.min_distance, r.d_c);
+  }
+}
+
+// (j) issue 15: a detour under a limit pushes round a neighbour within the clearance radius
+// only. Pushed round its nearest agent 15-18 m away, one agent of random-20-51 at 5 m/s was
+// carried 15 s from its goal and did not arrive in 60 s.
+TEST(LbfRun, LimitedDetourPushesOnlyRoundNearNeighbours) {
+  const Summary r = run(load("random-20-51", {"max_speed=5"}));
+  report(r);
+  EXPECT_TRUE(r.all_arrived) << r.stop_reason << ", " << r.arrived << " of 20 arrived";
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_LE(r.max_speed, 5.0 * (1.0 + 1e-9));
 }
 
 // (h) determinism: two identical runs give identical summaries (without the wall clock)
