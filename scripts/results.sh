@@ -29,6 +29,11 @@ run_part() {  # NAME SUITE DIR CONTROLLERS
   local mine tmp
   mine=$(tr ',' '\n' <<< "$controllers" | grep -Fx -f <(tr ',' '\n' <<< "$4") | paste -sd, -)
   [ -n "$mine" ] || return 0
+  # every controller of the part named: the tables written anew, as without CONTROLLERS
+  if [ "$(tr ',' '\n' <<< "$mine" | sort | paste -sd,)" = "$(tr ',' '\n' <<< "$4" | sort | paste -sd,)" ]; then
+    suite "$2" --controllers "$4" --out "$3"
+    return
+  fi
   tmp=$(mktemp -d)
   suite "$2" --controllers "$mine" --out "$tmp"
   /usr/bin/python3 scripts/merge-rows.py "$3" "$tmp" > /dev/null

@@ -13,6 +13,7 @@
 #include "ftnav/error.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "parallel.hpp"
 
 namespace ftnav {
 
@@ -206,7 +207,9 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases,
   const std::vector<std::size_t> order = check_suite(cases, controllers);
   const std::size_t total = order.size();
   std::vector<CaseResult> results(total);
-  if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
+  // the cores this process may run on (OpenMP's count follows the affinity mask; the machine's
+  // count would start a job per core of cores it is not allowed to use)
+  if (jobs == 0) jobs = static_cast<unsigned>(hardware_threads());
   std::atomic<std::size_t> next{0};
   std::size_t done = 0;
   std::mutex m;
