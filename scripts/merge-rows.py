@@ -67,7 +67,13 @@ def merge_md(stored, new, controllers):
 def main():
     if len(sys.argv) != 3:
         raise SystemExit(__doc__)
-    stored, new = sys.argv[1:]
+    try:
+        merge(*sys.argv[1:])
+    except (OSError, csv.Error, json.JSONDecodeError, IndexError) as e:
+        raise SystemExit(f"merge-rows.py: {e}")  # one line; nothing was written under a final name
+
+
+def merge(stored, new):
     table, controllers = merge_csv(os.path.join(stored, "table.csv"), os.path.join(new, "table.csv"),
                                    ["controller", "group"])
     cases, _ = merge_csv(os.path.join(stored, "cases.csv"), os.path.join(new, "cases.csv"),

@@ -39,6 +39,7 @@ run_part() {  # NAME SUITE DIR CONTROLLERS
   /usr/bin/python3 scripts/merge-rows.py "$3" "$tmp" > /dev/null
   rm -rf "$tmp"
   refreshed="$refreshed,$1"
+  eval "rerun_$1=\$mine"  # the controllers whose rows were rerun, for the machine line
 }
 every=lbf-paper,gradient,lbf,orca,cbf-qp,apf
 if has results; then run_part results all docs/results "$every"; fi
@@ -56,7 +57,8 @@ for part in results matched obstacles; do
   if [[ ",$refreshed," == *",$part,"* ]]; then
     # the rows kept come from the commit the stored table names
     before=$(head -1 "$dir/README-table.md" | grep -o 'commit [0-9a-f]*' | tail -1 | cut -d' ' -f2)
-    line="${machine%.} for the rows of $controllers; the other rows as stored at commit ${before:-unknown} (scripts/merge-rows.py)."
+    rerun="rerun_$part"
+    line="${machine%.} for the rows of ${!rerun}; the other rows as stored at commit ${before:-unknown} (scripts/merge-rows.py)."
   fi
   if [ "$part" = matched ]; then
     # one line per case and limit, a cell per controller (the full table: docs/results/matched/table.md)

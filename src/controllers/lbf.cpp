@@ -342,6 +342,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     SmallVec w0 = r.v_nom, w(D);
     // the caller's nominal keeps the clearance rows only (levels 2 and 3): B is the caller's
     int level = memory[i].detour_left > 0.0 || o_.external_nominal ? 2 : 0;
+    const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
     for (;; ++level) {
       const int m = (level < 2 ? 2 : 1) + c;
       SmallRows A(m, D);
@@ -360,7 +361,6 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const double bound = 2.0 * (r.v_nom.norm() + v_j.norm());
       // the speed limit joins the level's rows (project_within_speed); a level whose rows cannot
       // hold within it gives way, but for the clearance levels, where the limit wins
-      const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
       bool ok = project_onto_polyhedron(w0, A, b, w), slowed = false, held = true;
       if (ok && limit[0] > 0.0 && w.norm() > limit[0]) {
         slowed = true;
@@ -394,6 +394,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     w0 << ri.v_nom, rj.v_nom;
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
     int level = detour || o_.external_nominal ? 2 : 0;
+    const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
     for (;; ++level) {
       // rows: clearance of the pair, crowd rows of each, then (agents not at their goal) each
       // agent's barrier row
@@ -425,7 +426,6 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const SmallRhs bm = b.head(m);
       const double bound = 2.0 * (ri.v_nom.norm() + rj.v_nom.norm());
       // the speed limits join the rows, as for one agent (solve_single)
-      const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
       bool ok = project_onto_polyhedron(w0, Am, bm, w), slowed = false, held = true;
       if (ok && ((limit[0] > 0.0 && w.template head<D>().norm() > limit[0]) ||
                  (limit[1] > 0.0 && w.template tail<D>().norm() > limit[1]))) {
@@ -445,7 +445,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         break;
       }
     }
-    count_level(level, detour, stats);
+    count_level(level, detour, stats);  // once for each agent of the pair
     count_level(level, detour, stats);
     row<D>(v.data(), i) = w.template head<D>();
     row<D>(v.data(), j) = w.template tail<D>();
@@ -491,11 +491,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     if (level >= 3) ++stats.infeasible_events;  // the exact clearance row could not be met
   }
 
-  // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must
-  // have come closer to its goal by deadlock_progress, and with a speed limit by at most 2 % of
-  // what the limit allows in a window (kProgressShare v_max window); if not, it detours for one
-  // window. (Exempting an agent whose nearest agent progressed, "yielding", cut detections on
-  // random-20 from 188 to 41 in 30 seeds but left circle-64 and one random-20 case unarrived.)
+  // With a limit an agent must progress by at most kProgressShare of what the limit allows in a
+  // window (kProgressShare v_max window).
   static constexpr double kProgressShare = 0.02;
   // A detour under a limit lasts at most the windows in which the agent would go
   // kDetourReach d_c at full speed (and at least 4): a goal no way round reaches gets a fresh
@@ -504,6 +501,13 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   std::uint32_t detour_windows_most(const Scenario& s, double limit) const {
     return static_cast<std::uint32_t>(std::max(4.0, std::ceil(kDetourReach * s.params.d_c / (limit * o_.deadlock_window))));
   }
+
+  // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must
+  // have come closer to its goal by deadlock_progress (with a speed limit, at most
+  // kProgressShare v_max window); if not, it detours for a window, under a limit until it is
+  // closer than where the detour began (Bug's rule, below). (Exempting an agent whose nearest
+  // agent progressed, "yielding", cut detections on random-20 from 188 to 41 in 30 seeds but
+  // left circle-64 and one random-20 case unarrived.)
   template <int D>
   void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
     const Scenario& s = in.scenario;
