@@ -4,10 +4,10 @@
 //      the clearance row against the nearest agent, d/dt ||x_i - x_j|| >= -kappa (d - d_c),
 //      always; dB_i/dt <= 0 where the state's counters show no barrier relaxation; and the
 //      paper's rate dB_i/dt <= -k1 ||g||^(alpha+1) where they show no rate relaxation;
-//  (b)-(h) whole runs through the library: the built-in scenarios arrive with no pair ever
+//  (b)-(m) whole runs through the library: the built-in scenarios arrive with no pair ever
 //      closer than d_c, certification against an uncertified large step, rk45, a speed limit,
-//      sensed (previous-step) neighbour velocities, the exactly symmetric head-on swap, and
-//      determinism.
+//      sensed (previous-step) neighbour velocities, the exactly symmetric head-on swap,
+//      determinism, and the escapes and rules of the limited lbf (issue 15).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -460,6 +460,52 @@ TEST(LbfRun, LimitedDetourPushesOnlyRoundNearNeighbours) {
   EXPECT_TRUE(r.all_arrived) << r.stop_reason << ", " << r.arrived << " of 20 arrived";
   EXPECT_EQ(r.counters.safety_violations, 0);
   EXPECT_LE(r.max_speed, 5.0 * (1.0 + 1e-9));
+}
+
+// (k) issue 15: under a limit, B's rows do not slow an agent whose nearest is beyond the
+// clearance radius. Head-on, 14 m apart, at 5 m/s: holding B let both crawl at 0.3 m/s for a
+// deadlock window (two detections), then the detour let them go; now both start at the limit
+// and the relaxation is counted.
+TEST(LbfRun, LimitedFarPairKeepsItsSpeed) {
+  const Scenario s = load(R"({"R": 60, "dt": 0.002, "t_end": 30, "max_speed": 5, "fence": false,
+    "agents": [{"start": [-7, 0.3], "goal": [20, 0.3]}, {"start": [7, -0.3], "goal": [-50, -0.3]}]})");
+  const Simulation sim(s, "lbf");
+  for (std::size_t i = 0; i < 2; ++i)
+    EXPECT_NEAR(std::hypot(sim.state().velocity[2 * i], sim.state().velocity[2 * i + 1]), 5.0, 1e-9) << "agent " << i;
+  const Summary r = run(s);
+  report(r);
+  EXPECT_TRUE(r.all_arrived) << r.stop_reason;
+  EXPECT_EQ(r.control.deadlocks_detected, 0);
+  EXPECT_GT(r.control.barrier_relaxed, 0);
+  EXPECT_GE(r.min_distance, r.d_c);
+  EXPECT_EQ(r.counters.safety_violations, 0);
+}
+
+// (l) issue 15: an agent that makes no progress while its nearest agent moves on is yielding,
+// not deadlocked. In random-20-52 at 5 m/s agent 9 backs away while agent 7 passes 3-4 m from it
+// at full speed: counted as two deadlocks before (with the rest of lbf as now), none now.
+TEST(LbfRun, YieldingIsNoDeadlock) {
+  const Summary r = run(load("random-20-52", {"max_speed=5"}));
+  report(r);
+  EXPECT_TRUE(r.all_arrived) << r.stop_reason;
+  EXPECT_EQ(r.control.deadlocks_detected, 0);
+  EXPECT_EQ(r.counters.safety_violations, 0);
+}
+
+// (m) issue 15: a pocket of three agents 2.3-2.4 m away, whose gaps are too narrow to pass, left
+// by dense-400-4 at 2 m/s (the arrived agents round the one that never arrived, as static
+// agents). With only agents within 0.1 d_c of their floors pressing, it bounced between the
+// left tangents of whichever was nearest in a 22 s cycle, 20.4 m from its goal after 120 s.
+TEST(LbfRun, LimitedAgentLeavesAPocketOfThree) {
+  const Summary r = run(load(R"({"R": 40, "dt": 0.005, "t_end": 120, "max_speed": 2, "fence": false,
+    "static_agents": [{"position": [1.83, -1.37]}, {"position": [-1.89, 1.38]}, {"position": [-1.13, -2.1]},
+      {"position": [1.1, 4.38]}, {"position": [-3.19, -4.0]}, {"position": [5.81, -4.95]},
+      {"position": [4.36, 9.35]}, {"position": [-3.3, 10.2]}],
+    "agents": [{"start": [0, 0], "goal": [3.8, -20.19]}]})"));
+  report(r);
+  EXPECT_TRUE(r.all_arrived) << r.stop_reason << ", " << r.per_agent[0].final_error << " m from its goal";
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_GE(r.min_distance, r.d_c);
 }
 
 // (h) determinism: two identical runs give identical summaries (without the wall clock)

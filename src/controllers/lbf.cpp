@@ -71,12 +71,15 @@ struct Memory {
   double detour_error = 0.0;  ///< [m] distance to the goal when the detour began
   std::uint32_t detour_windows = 0;  ///< windows the detour has lasted
   std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
+  std::uint32_t yield_windows = 0;  ///< windows in a row without progress while its nearest progressed
+  double sense = 1.0;         ///< the detour's side: +1 left tangents, -1 right ones
 };
 
 /// lbf's memory between steps (deadlock windows) and its scratch.
 struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   explicit LbfWorkspace(const Scenario& s) : memory(s.N()) {}
   std::vector<Memory> memory;             ///< (N) deadlock bookkeeping
+  std::vector<double> progress_rate;      ///< (N) [m/s] each agent's approach to its goal in its window so far
   void remap_agents(std::span<const std::size_t> old_slot) override { remap_memory(memory, old_slot); }
   void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
   std::vector<NeighborTask> tasks;
@@ -87,7 +90,7 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   TaskLevelScratch level_scratch;
   ThreadStats thread_stats;               ///< counters of each thread during compute()
   std::size_t memory_bytes() const override {
-    return capacity_bytes(memory) + capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +
+    return capacity_bytes(memory) + capacity_bytes(progress_rate) + capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +
            capacity_bytes(level_start) + capacity_bytes(barrier_nearest) + level_scratch.memory_bytes();
   }
 };
@@ -106,7 +109,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
     // the caller's nominal is the caller's policy: no deadlock detours of lbf's own
-    if (!in.intermediate && !o_.external_nominal) update_deadlocks<D>(in, w.memory, stats);
+    if (!in.intermediate && !o_.external_nominal) update_deadlocks<D>(in, w.memory, w.progress_rate, stats);
 
     // with obstacles, an agent whose barrier neighbour is an obstacle point is solved alone
     const std::vector<std::size_t>* nearest = &in.neighborhood.nearest;
@@ -181,8 +184,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // neighbour within the clearance radius only: farther, the detour is the nominal at level 2
     // (a stall of B between two distant neighbours, which a push round one of them 18 m away
     // turned into a run 15 s from the goal: random-20-51 at 5 m/s, stop 17)
-    const double reach = o_.clearance_radius + (s.radius_of(i) - p.r) + (j == BarrierNeighbor::kObstacle ? -p.r : s.radius_of(j) - p.r);
-    if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0 && (limit == 0.0 || r.b.d <= reach)) {
+    if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0 && (limit == 0.0 || r.b.d <= reach_of(s, i, j))) {
       // with a limit: kDetourPush v_max, which the speed rows bring back within the limit (the
       // projection keeps most of the push: the detour turns the nominal by about
       // atan(kDetourPush)); without: the speed the attractive part alone would command
@@ -199,11 +201,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // 17). The side is then the left tangent round the first of them, nearest first, that is
   // free: moving along it approaches none of the others, or its circle (centre the contact,
   // radius the agent's distance to it) keeps each of them beyond its safety distance; if none
-  // is (a pocket), straight out along the sum of their u.
+  // is (a pocket), straight out along the sum of their u. `sense` -1 takes right tangents
+  // instead: a detour that ran out without freeing the agent is followed by one the other way.
   template <int D>
-  Vec<D> detour_side(const ControlInput& in, std::size_t i, const BarrierTerms<D>& b, std::size_t j) const {
+  Vec<D> detour_side(const ControlInput& in, std::size_t i, const BarrierTerms<D>& b, std::size_t j, double sense) const {
     const Scenario& s = in.scenario;
-    const Vec<D> turn = left_of<D>(b.u);
+    const Vec<D> turn = sense * left_of<D>(b.u);
     if (j == BarrierNeighbor::kObstacle) return along_obstacle<D>(b, turn);
     const double tight = kTight * s.params.d_c;
     if (!(b.d - clearance_floor(s, i, j) <= tight)) return turn;
@@ -228,7 +231,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // nearest first, ties to the lowest index (the grid's order is its own)
     std::sort(c + 1, c + count, [](const Contact& x, const Contact& y) { return x.d < y.d || (x.d == y.d && x.k < y.k); });
     for (int a = 0; a < count; ++a) {
-      const Vec<D> t = a == 0 ? turn : left_of<D>(c[a].u);
+      const Vec<D> t = a == 0 ? turn : Vec<D>(sense * left_of<D>(c[a].u));
       bool free = true;
       for (int q = 0; q < count && free; ++q)
         free = q == a || t.dot(c[q].u) >= 0.0 ||
@@ -239,7 +242,10 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     for (int q = 0; q < count; ++q) out += c[q].u;
     return out.norm() > 0.0 ? Vec<D>(out.normalized()) : turn;
   }
-  static constexpr double kTight = 0.1;  ///< a neighbour within kTight d_c of its floor presses on the agent
+  // A neighbour within kTight d_c of its floor presses on the agent. At 0.1 d_c an agent in a
+  // pocket of three arrived agents 2.1-2.3 m away (dense-400-4 at 2 m/s) bounced between the
+  // left tangents of whichever was nearest, in a cycle of 22 s for good; from 0.2 d_c it leaves.
+  static constexpr double kTight = 0.3;
 
   // A detour under a speed limit pushes sideways at kDetourPush v_max before the limit: measured
   // on the matched suite at 5 m/s (30 random-20 seeds, circles, 3 dense-200 seeds), a push of 1
@@ -336,7 +342,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     Vec<D> ca[kCrowd];
     double cb[kCrowd];
     const int c = crowd_rows<D>(in, i, j, j, ca, cb);
-    if (r.push > 0.0) r.v_nom += r.push * detour_side<D>(in, i, r.b, j);
+    if (r.push > 0.0) r.v_nom += r.push * detour_side<D>(in, i, r.b, j, memory[i].sense);
     const double hv = r.b.h.dot(v_j);
     const bool j_moving = j < n && !in.state.arrived[j];
     SmallVec w0 = r.v_nom, w(D);
@@ -366,7 +372,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         slowed = true;
         held = project_within_speed(w0, A, b, w, D, limit);
       }
-      ok = ok && (held || level >= 2) && (level > 0 || !retreats<D>(w, r.b.e)) && (level >= 2 || w.norm() <= bound);
+      ok = ok && (held || level >= 2) && (level > 0 || !retreats<D>(w, r.b.e)) && (level >= 2 || w.norm() <= bound) &&
+           (level >= 2 || !delays_far<D>(w, r.v_nom, r.b.e, limit[0], r.b.d, reach_of(in.scenario, i, j)));
       if (ok || level == 3) {
         if (!ok) w.setZero();  // cannot happen (0 is feasible at level 3); a guard
         if (ok && slowed) {
@@ -388,8 +395,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     Vec<D> cai[kCrowd], caj[kCrowd];
     double cbi[kCrowd], cbj[kCrowd];
     const int ci = crowd_rows<D>(in, i, j, j, cai, cbi), cj = crowd_rows<D>(in, j, i, i, caj, cbj);
-    if (ri.push > 0.0) ri.v_nom += ri.push * detour_side<D>(in, i, ri.b, j);
-    if (rj.push > 0.0) rj.v_nom += rj.push * detour_side<D>(in, j, rj.b, i);
+    if (ri.push > 0.0) ri.v_nom += ri.push * detour_side<D>(in, i, ri.b, j, memory[i].sense);
+    if (rj.push > 0.0) rj.v_nom += rj.push * detour_side<D>(in, j, rj.b, i, memory[j].sense);
     SmallVec w0(2 * D), w(2 * D);
     w0 << ri.v_nom, rj.v_nom;
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
@@ -434,7 +441,9 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       }
       ok = ok && (held || level >= 2) &&
            (level > 0 || (!retreats<D>(w.template head<D>(), ri.b.e) && !retreats<D>(w.template tail<D>(), rj.b.e))) &&
-           (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound));
+           (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound)) &&
+           (level >= 2 || (!delays_far<D>(w.template head<D>(), ri.v_nom, ri.b.e, limit[0], ri.b.d, reach_of(in.scenario, i, j)) &&
+                           !delays_far<D>(w.template tail<D>(), rj.v_nom, rj.b.e, limit[1], rj.b.d, reach_of(in.scenario, j, i))));
       if (ok || level >= 2) {
         // level 2 is the pair's clearance and crowd rows, which w = 0 always meets
         if (!ok) w.setZero();
@@ -460,6 +469,25 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   template <int D, class V>
   bool retreats(const V& w, const Vec<D>& e) const {
     return o_.goal_nominal && e.dot(Vec<D>(w)) > 0.0;
+  }
+
+  // Under a speed limit, B's rows (levels 0 and 1) act on an agent whose barrier neighbour is
+  // beyond the clearance radius only while they cost it no progress: a level whose solution
+  // makes less progress towards the target than the nominal (-e . w < -e . v_nom) gives way.
+  // Between distant agents B's rows only delayed: a head-on pair of random-20-64 at 5 m/s,
+  // 14 m apart, held each other at 0.27 m/s for a second, until the deadlock's detour; an agent
+  // of random-20-4 drove sideways at full speed for 1.4 s, its nearest 23 m away (stop 18).
+  // Safety there is the clearance rows' and the certified step's; every such level is counted
+  // as relaxed.
+  template <int D, class V>
+  static bool delays_far(const V& w, const Vec<D>& v_nom, const Vec<D>& e, double limit, double d, double reach) {
+    return limit > 0.0 && d > reach && -e.dot(Vec<D>(w)) < (1.0 - 1e-9) * -e.dot(v_nom);
+  }
+  // the distance within which agent i's neighbour j gets clearance rows: clearance_radius for
+  // agents of radius r, wider by their excess radii (an obstacle point has radius 0)
+  double reach_of(const Scenario& s, std::size_t i, std::size_t j) const {
+    const Params& p = s.params;
+    return o_.clearance_radius + (s.radius_of(i) - p.r) + (j == BarrierNeighbor::kObstacle ? -p.r : s.radius_of(j) - p.r);
   }
 
   // The clearance rows aim at the pair's safety distance (1 + 1e-6): the projection meets its
@@ -502,19 +530,32 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     return static_cast<std::uint32_t>(std::max(4.0, std::ceil(kDetourReach * s.params.d_c / (limit * o_.deadlock_window))));
   }
 
+  // A window without progress is forgiven, at most kYieldWindows in a row, to an agent whose
+  // nearest agent is moving on to its own goal meanwhile: it gives way by design (the pair's
+  // rows let the other pass first) and is free once the other has passed.
+  static constexpr std::uint32_t kYieldWindows = 2;
+
   // Deadlock bookkeeping, once per step: every deadlock_window seconds each moving agent must
   // have come closer to its goal by deadlock_progress (with a speed limit, at most
-  // kProgressShare v_max window); if not, it detours for a window, under a limit until it is
-  // closer than where the detour began (Bug's rule, below). (Exempting an agent whose nearest
-  // agent progressed, "yielding", cut detections on random-20 from 188 to 41 in 30 seeds but
-  // left circle-64 and one random-20 case unarrived.)
+  // kProgressShare v_max window); if not, and it is not yielding (above), it detours for a
+  // window, under a limit until it is closer than where the detour began (Bug's rule, below).
+  // Reads every agent's progress first (progress_rate), then decides: the same for any order.
   template <int D>
-  void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, ControlStats& stats) const {
+  void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, std::vector<double>& rate,
+                        ControlStats& stats) const {
     const Scenario& s = in.scenario;
+    const std::size_t n = s.N();
     const double t = in.state.t;
-    for (std::size_t i = 0; i < s.N(); ++i) {
+    auto error = [&](std::size_t i) { return (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm(); };
+    rate.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {  // [m/s] towards the goal since the window began
+      const Memory& m = memory[i];
+      const bool counting = !in.state.arrived[i] && m.check_leg == in.state.leg[i] && t > m.check_time;
+      rate[i] = counting ? (m.check_error - error(i)) / (t - m.check_time) : 0.0;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
       Memory& m = memory[i];
-      const double err = (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm();
+      const double err = error(i);
       if (in.state.arrived[i]) {
         if (m.detoured) {
           ++stats.deadlocks_resolved;
@@ -534,6 +575,9 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const double need = limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window)
                                       : o_.deadlock_progress;
       const bool progressed = m.check_error - err >= need;
+      const std::size_t j = in.neighborhood.nearest[i];
+      const bool yielding = !progressed && j < n && !in.state.arrived[j] && rate[j] * o_.deadlock_window >= need;
+      if (progressed || !yielding) m.yield_windows = 0;
       if (limit > 0.0 && m.detoured && m.detour_left == 0.0 && !(err < m.detour_error - need) &&
           m.detour_windows < detour_windows_most(s, limit)) {
         // Bug's rule: the detour goes on until the agent is closer to its goal than where it
@@ -545,13 +589,18 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       } else if (progressed && m.detoured && m.detour_left == 0.0) {
         ++stats.deadlocks_resolved;
         m.detoured = false;
+      } else if (yielding && m.detour_left == 0.0 && m.yield_windows < kYieldWindows) {
+        ++m.yield_windows;
       } else if (!progressed && m.detour_left == 0.0) {
+        // the last detour ran out without freeing it: the next goes round the other way
+        if (m.detoured) m.sense = -m.sense;
         ++stats.deadlocks_detected;
         m.detoured = true;
         m.detour_until = t + o_.deadlock_window;
         m.detour_left = o_.deadlock_window;
         m.detour_error = err;
         m.detour_windows = 1;
+        m.yield_windows = 0;
       }
       m.check_time = t;
       m.check_error = err;
