@@ -25,10 +25,12 @@
 // other agent is solved after the agent it looks at (solvers/neighbor_order.hpp), level by level
 // of that order over the threads (solvers/task_levels.hpp). Optional speed limit v_max: the
 // nominal saturated at it, min(v_max, k1 ||e||^alpha) towards the goal, and the limit as rows of
-// each level (a level that cannot hold within it gives way). Deadlocks (no progress over a
-// window) get a detour: a tangential push with a fixed rotational sense round the nearest agent
-// (in a notch, round the first pressing agent whose tangent is free: detour_side), starting at
-// level 2, with the clearance still hard; under a limit only round a near agent, and lasting
+// each level (a level that cannot hold within it gives way); beyond the clearance radius B's
+// levels only while they cost no progress (delays_far). Deadlocks (no progress over a window,
+// unless the nearest agent progressed: yielding) get a detour: a tangential push with a
+// rotational sense round the nearest agent (in a notch, round the first pressing agent whose
+// tangent is free: detour_side; the other sense after a detour that did not free it), starting
+// at level 2, with the clearance still hard; under a limit only round a near agent, and lasting
 // until the agent is closer to its goal than where it began (docs/controllers.md, "Deadlocks").
 #include <algorithm>
 #include <cmath>
