@@ -462,8 +462,8 @@ TEST(LbfRun, LimitedDetourPushesOnlyRoundNearNeighbours) {
   EXPECT_LE(r.max_speed, 5.0 * (1.0 + 1e-9));
 }
 
-// (k) issue 15: under a limit, B's rows do not slow an agent whose nearest is beyond the
-// clearance radius. Head-on, 14 m apart, at 5 m/s: holding B let both crawl at 0.3 m/s for a
+// (k) issue 15: under a limit, B's rows do not delay an agent whose nearest is beyond the
+// clearance radius (they may not cost it progress towards its goal). Head-on, 14 m apart, at 5 m/s: holding B let both crawl at 0.3 m/s for a
 // deadlock window (two detections), then the detour let them go; now both start at the limit
 // and the relaxation is counted.
 TEST(LbfRun, LimitedFarPairKeepsItsSpeed) {
@@ -492,7 +492,7 @@ TEST(LbfRun, YieldingIsNoDeadlock) {
   EXPECT_EQ(r.counters.safety_violations, 0);
 }
 
-// (m) issue 15: a pocket of three agents 2.3-2.4 m away, whose gaps are too narrow to pass, left
+// (m) issue 15: a pocket of three agents 2.3-2.4 m from the agent's start, whose gaps are too narrow to pass, left
 // by dense-400-4 at 2 m/s (the arrived agents round the one that never arrived, as static
 // agents). With only agents within 0.1 d_c of their floors pressing, it bounced between the
 // left tangents of whichever was nearest in a 22 s cycle, 20.4 m from its goal after 120 s.

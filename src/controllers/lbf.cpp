@@ -351,6 +351,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // the caller's nominal keeps the clearance rows only (levels 2 and 3): B is the caller's
     int level = memory[i].detour_left > 0.0 || o_.external_nominal ? 2 : 0;
     const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
+    const double reach = reach_of(in.scenario, i, j);  // beyond it B's levels may not delay i
     for (;; ++level) {
       const int m = (level < 2 ? 2 : 1) + c;
       SmallRows A(m, D);
@@ -375,7 +376,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         held = project_within_speed(w0, A, b, w, D, limit);
       }
       ok = ok && (held || level >= 2) && (level > 0 || !retreats<D>(w, r.b.e)) && (level >= 2 || w.norm() <= bound) &&
-           (level >= 2 || !delays_far<D>(w, r.v_nom, r.b.e, limit[0], r.b.d, reach_of(in.scenario, i, j)));
+           (level >= 2 || !delays_far<D>(w, r.v_nom, r.b.e, limit[0], r.b.d, reach));
       if (ok || level == 3) {
         if (!ok) w.setZero();  // cannot happen (0 is feasible at level 3); a guard
         if (ok && slowed) {
@@ -404,6 +405,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
     int level = detour || o_.external_nominal ? 2 : 0;
     const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
+    const double reach[2] = {reach_of(in.scenario, i, j), reach_of(in.scenario, j, i)};
     for (;; ++level) {
       // rows: clearance of the pair, crowd rows of each, then (agents not at their goal) each
       // agent's barrier row
@@ -444,8 +446,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       ok = ok && (held || level >= 2) &&
            (level > 0 || (!retreats<D>(w.template head<D>(), ri.b.e) && !retreats<D>(w.template tail<D>(), rj.b.e))) &&
            (level >= 2 || (w.template head<D>().norm() <= bound && w.template tail<D>().norm() <= bound)) &&
-           (level >= 2 || (!delays_far<D>(w.template head<D>(), ri.v_nom, ri.b.e, limit[0], ri.b.d, reach_of(in.scenario, i, j)) &&
-                           !delays_far<D>(w.template tail<D>(), rj.v_nom, rj.b.e, limit[1], rj.b.d, reach_of(in.scenario, j, i))));
+           (level >= 2 || (!delays_far<D>(w.template head<D>(), ri.v_nom, ri.b.e, limit[0], ri.b.d, reach[0]) &&
+                           !delays_far<D>(w.template tail<D>(), rj.v_nom, rj.b.e, limit[1], rj.b.d, reach[1])));
       if (ok || level >= 2) {
         // level 2 is the pair's clearance and crowd rows, which w = 0 always meets
         if (!ok) w.setZero();
@@ -579,7 +581,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const bool progressed = m.check_error - err >= need;
       const std::size_t j = in.neighborhood.nearest[i];
       const bool yielding = !progressed && j < n && !in.state.arrived[j] && rate[j] * o_.deadlock_window >= need;
-      if (progressed || !yielding) m.yield_windows = 0;
+      if (!yielding) m.yield_windows = 0;
       if (limit > 0.0 && m.detoured && m.detour_left == 0.0 && !(err < m.detour_error - need) &&
           m.detour_windows < detour_windows_most(s, limit)) {
         // Bug's rule: the detour goes on until the agent is closer to its goal than where it
