@@ -508,6 +508,23 @@ TEST(LbfRun, LimitedAgentLeavesAPocketOfThree) {
   EXPECT_GE(r.min_distance, r.d_c);
 }
 
+// (n) issue 15: the sidestep. Eight agents on a ring bound for its antipodes at 5 m/s ran
+// into the centre together, jammed 2.6 m from it (0.03 m/s) and waited a deadlock window for
+// their detours; turning left of the way to the goal as each nearest closes in, they go round
+// the centre without stopping.
+TEST(LbfRun, SidestepTurnsARingIntoARoundabout) {
+  const Summary with = run(load("circle-8", {"max_speed=5", "dt=0.005"}));
+  const Summary without = run(load("circle-8", {"max_speed=5", "dt=0.005", "sidestep=0"}));
+  report(with);
+  report(without);
+  ASSERT_TRUE(with.all_arrived && without.all_arrived) << with.stop_reason << ", " << without.stop_reason;
+  EXPECT_EQ(with.control.deadlocks_detected, 0);
+  EXPECT_EQ(without.control.deadlocks_detected, 8);
+  EXPECT_LT(with.makespan, without.makespan - 3.0);
+  EXPECT_EQ(with.counters.safety_violations, 0);
+  EXPECT_GE(with.min_distance, with.d_c);
+}
+
 // (h) determinism: two identical runs give identical summaries (without the wall clock)
 TEST(LbfRun, TwoIdenticalRunsGiveIdenticalSummaries) {
   for (const char* name : {"paper-example-2", "circle-8"}) {

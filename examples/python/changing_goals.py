@@ -32,7 +32,8 @@ def scenario(n=8):
 
 def drive(sim, n=8):
     """The user's loop: new goals every 5 s for the agents that arrived, one agent in, one out."""
-    hop, next_hop, joined, left = {}, 5.0, False, False
+    point = {k: (k + n // 2) % n for k in range(n)}  # each agent's goal: a point of the circle
+    next_hop, joined, left = 5.0, False, False
     while sim.step():
         if not joined and sim.t >= 3.0:
             joined = True
@@ -41,13 +42,18 @@ def drive(sim, n=8):
         if not left and sim.t >= 8.0:
             left = True
             sim.remove_agent(2)
+            del point[2]
             print(f"t = {sim.t:5.2f} s: agent 2 leaves")
         if sim.t >= next_hop:
             next_hop += 5.0
             for row, agent in enumerate(sim.ids):
                 if agent < n and sim.arrived[row] and next_hop < 25.0:
-                    hop[agent] = hop.get(agent, 0) + 1
-                    sim.set_goal(int(agent), circle_point(agent + n // 2 + 3 * hop[agent], n))
+                    # three points on, or the next one that no other agent is bound for
+                    k = (point[agent] + 3) % n
+                    while k in point.values():
+                        k = (k + 1) % n
+                    point[agent] = k
+                    sim.set_goal(int(agent), circle_point(k, n))
     return sim
 
 

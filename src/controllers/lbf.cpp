@@ -59,6 +59,7 @@ struct LbfOptions {
   bool goal_nominal = true;     ///< v_nom = -k1 ||e||^(alpha-1) e (goal); else the paper's gradient
   bool external_nominal = false;  ///< v_nom = the caller's (State::nominal): clearance levels only
   double clearance_radius = 4.0;   ///< [m] agents closer than this get a clearance row; set to 2 d_c
+  double sidestep = 35.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none
 };
 
 constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projection.hpp: kMaxRows)
@@ -182,6 +183,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // with a speed limit the nominal is the law saturated at it: speed min(v_max, k1 ||e||^alpha)
     const double limit = s.speed_limit(i, o_.v_max);
     if (const double speed = r.v_nom.norm(); limit > 0.0 && speed > limit) r.v_nom *= limit / speed;
+    if (limit > 0.0 && !(m.detour_left > 0.0)) r.v_nom += sidestep<D>(in, i, j, r.b, limit);
     // a detour's push along its side (detour_side, once the crowd rows are known), round a
     // neighbour within the clearance radius only: farther, the detour is the nominal at level 2
     // (a stall of B between two distant neighbours, which a push round one of them 18 m away
@@ -193,6 +195,27 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       r.push = limit > 0.0 ? kDetourPush * limit : p.k1 * std::pow(2.0 * std::sqrt(r.b.e2) / r.b.x0, p.alpha);
     }
     return r;
+  }
+
+  // The sidestep under a speed limit, a traffic rule that turns a jam into a roundabout: when
+  // i's nearest agent j moves (not arrived) and closes on it, c = -u . (v_i - v_j) > 0 with
+  // both agents' velocities of the last step, and the gap d - d_c' is below H c / v_max (H =
+  // option sidestep [m]), the nominal gains f v_max to the left of the way to the goal,
+  // f = 1 - gap / (H c / v_max) in (0, 1]. Both agents of a head-on pair turn left and pass; a
+  // ring of agents bound for its centre turns the same way round it. The rows are unchanged:
+  // it moves the nominal only. Measured at 5 m/s (stop 19): circle-8 24.0 -> 20.1 s and
+  // circle-16 29.1 -> 21 s with no detections (the agents no longer jam at the centre).
+  template <int D>
+  Vec<D> sidestep(const ControlInput& in, std::size_t i, std::size_t j, const BarrierTerms<D>& b, double limit) const {
+    const State& st = in.state;
+    if (!(o_.sidestep > 0.0) || !(b.e2 > 0.0) || j >= in.scenario.N() || st.arrived[j]) return Vec<D>::Zero();
+    const Vec<D> v_i = st.arrived[i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(st.v.data(), i));
+    const double closing = -b.u.dot(v_i - Vec<D>(row<D>(st.v.data(), j)));  // [m/s]
+    const double reach = o_.sidestep * closing / limit;                      // [m]
+    const double gap = b.d - clearance_floor(in.scenario, i, j);
+    if (!(closing > 0.0) || !(gap < reach)) return Vec<D>::Zero();
+    const double f = 1.0 - std::max(gap, 0.0) / reach;
+    return f * limit * left_of<D>(Vec<D>(-b.e / std::sqrt(b.e2)));
   }
 
   // The detour's side, a unit vector. Round one neighbour: left of u (round an obstacle point:
@@ -633,6 +656,9 @@ ControllerInfo controller_lbf() {
        O::choice("nominal", {"goal", "barrier", "external"},
                  "v_nom: the finite-time law towards the goal, the paper's gradient -k1 ||g||^(alpha-1) g, or the "
                  "caller's own each step (Simulation::set_nominal; then only the clearance rows are kept)"),
+       O::number("sidestep", "35", 0.0, 1e12,
+                 "[m] under a limit: a moving nearest agent closing at v_max within this gap turns the nominal to the left of "
+                 "the way to the goal (closing slower: a gap as much shorter); 0: none"),
        O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row")
            .at_least("d_c", [](const Scenario& s) { return s.params.d_c; })},
       [](const Scenario& s, const OptionReader& o) {
@@ -646,6 +672,7 @@ ControllerInfo controller_lbf() {
         opt.deadlock_window = o.number("deadlock_window", opt.deadlock_window);
         opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress);
         opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
+        opt.sidestep = o.number("sidestep", opt.sidestep);
         opt.goal_nominal = o.choice("nominal") == "goal";
         opt.external_nominal = o.choice("nominal") == "external";
         return std::make_unique<Lbf>(s, opt);
