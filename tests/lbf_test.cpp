@@ -513,8 +513,8 @@ TEST(LbfRun, LimitedAgentLeavesAPocketOfThree) {
 // their detours; turning left of the way to the goal as each nearest closes in, they go round
 // the centre without stopping.
 TEST(LbfRun, SidestepTurnsARingIntoARoundabout) {
-  const Summary with = run(load("circle-8", {"max_speed=5", "dt=0.005"}));
-  const Summary without = run(load("circle-8", {"max_speed=5", "dt=0.005", "sidestep=0"}));
+  const Summary with = run(load("circle-8", {"max_speed=5", "dt=0.005", "sidestep=35"}));
+  const Summary without = run(load("circle-8", {"max_speed=5", "dt=0.005"}));
   report(with);
   report(without);
   ASSERT_TRUE(with.all_arrived && without.all_arrived) << with.stop_reason << ", " << without.stop_reason;

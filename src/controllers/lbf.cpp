@@ -59,7 +59,7 @@ struct LbfOptions {
   bool goal_nominal = true;     ///< v_nom = -k1 ||e||^(alpha-1) e (goal); else the paper's gradient
   bool external_nominal = false;  ///< v_nom = the caller's (State::nominal): clearance levels only
   double clearance_radius = 4.0;   ///< [m] agents closer than this get a clearance row; set to 2 d_c
-  double sidestep = 35.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none
+  double sidestep = 0.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none
 };
 
 constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projection.hpp: kMaxRows)
@@ -183,7 +183,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // with a speed limit the nominal is the law saturated at it: speed min(v_max, k1 ||e||^alpha)
     const double limit = s.speed_limit(i, o_.v_max);
     if (const double speed = r.v_nom.norm(); limit > 0.0 && speed > limit) r.v_nom *= limit / speed;
-    if (limit > 0.0 && !(m.detour_left > 0.0)) r.v_nom += sidestep<D>(in, i, j, r.b, limit);
+    if (o_.sidestep > 0.0 && limit > 0.0 && !(m.detour_left > 0.0)) r.v_nom += sidestep<D>(in, i, j, r.b, limit);
     // a detour's push along its side (detour_side, once the crowd rows are known), round a
     // neighbour within the clearance radius only: farther, the detour is the nominal at level 2
     // (a stall of B between two distant neighbours, which a push round one of them 18 m away
@@ -203,8 +203,10 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // option sidestep [m]), the nominal gains f v_max to the left of the way to the goal,
   // f = 1 - gap / (H c / v_max) in (0, 1]. Both agents of a head-on pair turn left and pass; a
   // ring of agents bound for its centre turns the same way round it. The rows are unchanged:
-  // it moves the nominal only. Measured at 5 m/s (stop 19): circle-8 24.0 -> 20.1 s and
-  // circle-16 29.1 -> 21 s with no detections (the agents no longer jam at the centre).
+  // it moves the nominal only. Off by default: with H = 35 m the matched suite's circles of 8
+  // to 64 agents beat every baseline at 5, 2 and 1 m/s (circle-8 24.0 -> 20.1 s, circle-16
+  // 29.1 -> 20.3 s at 5 m/s, no detections), but dense-400 seed 2 at 5 m/s no longer arrives
+  // (stop 19; docs/controllers.md, "Sidestep").
   template <int D>
   Vec<D> sidestep(const ControlInput& in, std::size_t i, std::size_t j, const BarrierTerms<D>& b, double limit) const {
     const State& st = in.state;
@@ -656,7 +658,7 @@ ControllerInfo controller_lbf() {
        O::choice("nominal", {"goal", "barrier", "external"},
                  "v_nom: the finite-time law towards the goal, the paper's gradient -k1 ||g||^(alpha-1) g, or the "
                  "caller's own each step (Simulation::set_nominal; then only the clearance rows are kept)"),
-       O::number("sidestep", "35", 0.0, 1e12,
+       O::number("sidestep", "0 (none)", 0.0, 1e12,
                  "[m] under a limit: a moving nearest agent closing at v_max within this gap turns the nominal to the left of "
                  "the way to the goal (closing slower: a gap as much shorter); 0: none"),
        O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row")
