@@ -197,7 +197,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     return r;
   }
 
-  // The sidestep under a speed limit, a traffic rule that turns a jam into a roundabout: when
+  // The sidestep under a speed limit (called only with option sidestep > 0), a traffic rule that turns a jam into a roundabout: when
   // i's nearest agent j moves (not arrived) and closes on it, c = -u . (v_i - v_j) > 0 with
   // both agents' velocities of the last step, and the gap d - d_c' is below H c / v_max (H =
   // option sidestep [m]), the nominal gains f v_max to the left of the way to the goal,
@@ -205,12 +205,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // ring of agents bound for its centre turns the same way round it. The rows are unchanged:
   // it moves the nominal only. Off by default: with H = 35 m the matched suite's circles of 8
   // to 64 agents beat every baseline at 5, 2 and 1 m/s (circle-8 24.0 -> 20.1 s, circle-16
-  // 29.1 -> 20.3 s at 5 m/s, no detections), but dense-400 seed 2 at 5 m/s no longer arrives
+  // 29.1 -> 20.3 s at 5 m/s, no detections), but dense-400 seed 4 at 5 m/s no longer arrives
   // (stop 19; docs/controllers.md, "Sidestep").
   template <int D>
   Vec<D> sidestep(const ControlInput& in, std::size_t i, std::size_t j, const BarrierTerms<D>& b, double limit) const {
     const State& st = in.state;
-    if (!(o_.sidestep > 0.0) || !(b.e2 > 0.0) || j >= in.scenario.N() || st.arrived[j]) return Vec<D>::Zero();
+    if (!(b.e2 > 0.0) || j >= in.scenario.N() || st.arrived[j]) return Vec<D>::Zero();
     const Vec<D> v_i = st.arrived[i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(st.v.data(), i));
     const double closing = -b.u.dot(v_i - Vec<D>(row<D>(st.v.data(), j)));  // [m/s]
     const double reach = o_.sidestep * closing / limit;                      // [m]
