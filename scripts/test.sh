@@ -6,10 +6,12 @@
 # FTNAV_QUICK=1 skips the sanitizer suite and the fuzz run (the Release build and tests only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
-scripts/build.sh
-ctest --preset release
+stage() { echo "== $1 (at ${SECONDS} s)"; }
+stage setup; scripts/setup.sh
+stage "Release build"; scripts/build.sh
+stage "Release tests"; ctest --preset release
 if [ "${FTNAV_QUICK:-0}" != 1 ]; then
-  scripts/sanitize.sh
-  scripts/fuzz.sh 40
+  stage "ASan+UBSan build and tests"; scripts/sanitize.sh
+  stage fuzzing; scripts/fuzz.sh 40
 fi
+stage done

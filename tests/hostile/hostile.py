@@ -111,8 +111,8 @@ def summary_of(ctx, out="o"):
         return json.load(f)
 
 
-def expect_run(ctx, args, verify=True):
-    rc, out, err = ctx.ftnav(args + ["--out", "o"])
+def expect_run(ctx, args, verify=True, timeout=60):
+    rc, out, err = ctx.ftnav(args + ["--out", "o"], timeout=timeout)
     if rc != 0:
         fail("exit %d: %r" % (rc, err[:300]))
     s = summary_of(ctx)
@@ -130,7 +130,7 @@ def expect_run(ctx, args, verify=True):
     if ctx.temporaries():
         fail("temporary files left: %s" % ctx.temporaries())
     if verify:
-        vrc, vout, verr = ctx.ftnav(["verify", "o"])
+        vrc, vout, verr = ctx.ftnav(["verify", "o"], timeout=timeout)
         if vrc not in (0, 3):
             fail("verify exit %d on a finished run: %r" % (vrc, verr[:300]))
     return s
@@ -278,9 +278,12 @@ def numeric_extremes():
                           lambda c, s=setting: expect_run(c, ["run", base(c), "--set", s])))
     cases.append(Case("numeric extremes", "dt = 1e-9, 10 steps",
                       lambda c: expect_run(c, ["run", base(c), "--dt", "1e-9", "--t-end", "1e-8"])))
+    # R = 1e6 m brings the automatic fence: 1.6e6 static agents, a 222 MB scenario.json. That
+    # takes 14 s in Release and more than 60 s under ASan (CI, stop 19), hence its own timeout.
     cases.append(Case("numeric extremes", "R = 1e6, agents 1e5 m apart",
                       lambda c: expect_run(c, ["run", base(c, R=1e6, agents=[{"start": [-5e4, 0], "goal": [5e4, 0]},
-                                                                        {"start": [5e4, 1], "goal": [-5e4, 1]}])])))
+                                                                        {"start": [5e4, 1], "goal": [-5e4, 1]}])],
+                                           timeout=400)))
     for controller in ("lbf-paper", "gradient", "orca", "cbf-qp", "apf"):
         cases.append(Case("numeric extremes", "k1=1e300 with " + controller,
                           lambda c, ctl=controller: expect_run(c, ["run", base(c), "--controller", ctl, "--set", "k1=1e300"] +
