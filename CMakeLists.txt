@@ -15,6 +15,7 @@ option(FTNAV_BUILD_APPS "Build the ftnav command-line tool" ON)
 option(FTNAV_BUILD_BENCH "Build the Google Benchmark target ftnav_bench (bench/)" ON)
 option(FTNAV_BUILD_PYTHON "Build the Python module _ftnav (pybind11) and its tests" ON)
 option(FTNAV_MPI "Spread `ftnav suite` over MPI ranks (mpirun) when Open MPI is found" ON)
+option(FTNAV_PCH "Precompile the header libraries most sources include (nlohmann/json, Eigen, GoogleTest, CLI11): about a third of every build's compile time" ON)
 option(FTNAV_BUILD_FUZZ "Build the libFuzzer targets over the scenario reader, --set and verify (clang only; scripts/fuzz.sh)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

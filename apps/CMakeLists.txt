@@ -13,6 +13,9 @@ set_source_files_properties(ftnav/cmd_plot.cpp PROPERTIES COMPILE_DEFINITIONS
   "FTNAV_PYTHON_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}/python\";FTNAV_PYTHON_BUILD_DIR=\"${PROJECT_BINARY_DIR}/python\";FTNAV_PYTHON_INSTALL_DIR=\"${FTNAV_PYTHON_INSTALL_DIR}\"")
 target_link_libraries(ftnav PRIVATE ftnav::ftnav ftnav_cluster CLI11::CLI11)
 target_compile_options(ftnav PRIVATE -Wall -Wextra -Wpedantic)
+if(FTNAV_PCH)
+  target_precompile_headers(ftnav PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp> <Eigen/Dense>)
+endif()
 install(TARGETS ftnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # what `ftnav bench` prints beside its figures (cmd_bench.cpp): version, build type and flags
 find_package(OpenMP REQUIRED)

@@ -68,6 +68,10 @@ find_package(OpenMP REQUIRED)      # the per-agent loops (src/parallel.hpp); gcc
 target_link_libraries(ftnav_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
                                   PRIVATE Boost::headers OpenMP::OpenMP_CXX)
 target_compile_features(ftnav_core PUBLIC cxx_std_20)
+# parsed once, not in each of the ~50 sources (option FTNAV_PCH; tests/ and apps/ have their own)
+if(FTNAV_PCH)
+  target_precompile_headers(ftnav_core PRIVATE <nlohmann/json.hpp> <Eigen/Dense>)
+endif()
 # no fused multiply-add contraction: results must not depend on how the compiler schedules
 # (-Wno-restrict: GCC 12 false positive on std::string concatenation, GCC bug 105651)
 target_compile_options(ftnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict -ffp-contract=off)

@@ -11,9 +11,22 @@ function(ftnav_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     FTNAV_EXE="$<TARGET_FILE:ftnav>" FTNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-restrict)
+  # -O1 in Release: a test's own code needs no -O3 (the library it tests keeps its flags), and
+  # compiles in a quarter less time (lbf_test.cpp: 23.5 -> 17.6 s)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-restrict $<$<CONFIG:Release>:-O1>)
   if(TARGET ftnav)
     add_dependencies(${name} ftnav)
+  endif()
+  # one precompiled header for every test (their flags are the same): GoogleTest, json, Eigen,
+  # built with the first test and reused by the others
+  if(FTNAV_PCH)
+    get_property(owner GLOBAL PROPERTY FTNAV_TEST_PCH_OWNER)
+    if(owner)
+      target_precompile_headers(${name} REUSE_FROM ${owner})
+    else()
+      target_precompile_headers(${name} PRIVATE <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Dense>)
+      set_property(GLOBAL PROPERTY FTNAV_TEST_PCH_OWNER ${name})
+    endif()
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
