@@ -255,8 +255,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       c[count++] = {x_k, Vec<D>((x_i - x_k) / d), d, k};
     });
     if (count < 2) return turn;
-    // nearest first, ties to the lowest index (the grid's order is its own)
+    // nearest first, ties to the lowest index (the grid's order is its own); GCC 12 sees the
+    // sort's unrolled insertion step of 16 reach past the 13 (-Warray-bounds, a false positive)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Warray-bounds"
     std::sort(c + 1, c + count, [](const Contact& x, const Contact& y) { return x.d < y.d || (x.d == y.d && x.k < y.k); });
+#pragma GCC diagnostic pop
     for (int a = 0; a < count; ++a) {
       const Vec<D> t = a == 0 ? turn : Vec<D>(sense * left_of<D>(c[a].u));
       bool free = true;
