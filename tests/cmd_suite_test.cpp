@@ -2,6 +2,8 @@
 // reach the cases as given.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "cli_test_util.hpp"
@@ -49,6 +51,68 @@ TEST(CmdCompare, BadDtNamesTheFlag) {
   const CliResult r = dir.ftnav("compare circle-4 --controllers gradient --dt -1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "error: command line: --dt: must be > 0, got -1\n");
+}
+
+// every row of a CSV text as column -> value (a quoted cell may hold commas: "random-20, 5 m/s")
+std::vector<std::map<std::string, std::string>> csv_rows(const std::string& csv) {
+  std::istringstream in(csv);
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (const char c : line) {
+      if (c == '"') quoted = !quoted;
+      else if (c == ',' && !quoted) out.emplace_back();
+      else out.back() += c;
+    }
+    return out;
+  };
+  std::string line;
+  std::getline(in, line);
+  const auto h = split(line);
+  std::vector<std::map<std::string, std::string>> rows;
+  while (std::getline(in, line)) {
+    const auto r = split(line);
+    auto& row = rows.emplace_back();
+    for (std::size_t k = 0; k < h.size() && k < r.size(); ++k) row[h[k]] = r[k];
+  }
+  return rows;
+}
+
+// a suite's --set reaches every case after the case's own settings (the matched suite's
+// max_speed gives way to the command line's), and the tables show it
+TEST(CmdSuite, SetReachesEveryCaseAfterItsOwnSettings) {
+  TempDir dir("suite-set");
+  const CliResult r = dir.ftnav("suite matched --controllers orca --quiet --out t --set t_end=0.01 --set max_speed=0.5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = csv_rows(read_text(dir.work() / "t" / "cases.csv"));
+  ASSERT_GT(rows.size(), 10u);
+  for (const auto& row : rows) {
+    const std::string& settings = row.at("settings");
+    const std::string mine = " t_end=0.01 max_speed=0.5";  // after the case's own (5, 2 or 1 m/s), shown
+    ASSERT_GT(settings.size(), mine.size()) << settings;
+    EXPECT_EQ(settings.substr(settings.size() - mine.size()), mine) << settings;
+    EXPECT_LT(settings.find("max_speed="), settings.size() - mine.size()) << settings;
+    EXPECT_LE(std::stod(row.at("max_speed")), 0.5 + 1e-12) << settings;
+  }
+  // a bad setting names --set, as in `ftnav run`, and leaves nothing
+  const CliResult bad = dir.ftnav("suite circle --controllers gradient --quiet --out u --set k1=-1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err.rfind("error: --set: k1: ", 0), 0u) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.work() / "u"));
+}
+
+// off a terminal (a batch job's log) a suite says where it is once a minute and after its last
+// case: a short suite prints that last line only
+TEST(CmdSuite, OffATerminalTheLastCaseIsReported) {
+  TempDir dir("suite-progress");
+  const CliResult r = dir.ftnav("suite circle --controllers gradient --out t --set t_end=0.002");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = csv_rows(read_text(dir.work() / "t" / "cases.csv"));
+  const std::string last = "[" + std::to_string(rows.size()) + "/" + std::to_string(rows.size()) + "] ";
+  EXPECT_EQ(r.err.find(last), r.err.rfind("["));  // one report, the last
+  EXPECT_NE(r.err.find(" min)\n"), std::string::npos) << r.err;
+  const CliResult quiet = dir.ftnav("suite circle --controllers gradient --out q --quiet --set t_end=0.002");
+  EXPECT_EQ(quiet.err, "");
 }
 
 }  // namespace

@@ -57,21 +57,25 @@ std::string human_bytes(std::uint64_t bytes) {
   return text;
 }
 
-// A one-line progress report on stderr, redrawn at most 5 times a second, shown only once a
-// run has lasted a second and only on a terminal: time, arrivals, the closest pair now and the
-// bytes the recording has written.
+// A progress report on stderr: time, arrivals, the closest pair now and the bytes the
+// recording has written. On a terminal one line, redrawn at most 5 times a second once a run
+// has lasted a second; into a file or a pipe (a batch job's log) a new line each minute.
 class Progress {
  public:
-  Progress(bool enabled, RunWriter& out) : enabled_(enabled && isatty(STDERR_FILENO)), out_(out) {}
+  Progress(bool enabled, RunWriter& out) : enabled_(enabled), tty_(isatty(STDERR_FILENO)), out_(out) {}
   void operator()(const Simulation& sim) {
     if (!enabled_ || (sim.state().steps & 255) != 0) return;
     const auto now = std::chrono::steady_clock::now();
-    if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)) return;
+    // a terminal's line redrawn 5 times a second; a file's or a pipe's a new line a minute
+    if (tty_ ? now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)
+             : now - std::max(start_, last_) < std::chrono::minutes(1))
+      return;
     last_ = now;
-    shown_ = true;
-    std::fprintf(stderr, "\r  t = %.3f / %.3f s   arrived %zu / %zu   min distance %.4g m   written %s   ",
-                 sim.state().t, sim.scenario().params.t_end, sim.state().arrived_count, sim.scenario().N(),
-                 sim.state().min_distance_now, human_bytes(out_.bytes_written()).c_str());
+    shown_ = tty_;
+    std::fprintf(stderr, "%s  t = %.3f / %.3f s   arrived %zu / %zu   min distance %.4g m   written %s%s",
+                 tty_ ? "\r" : "", sim.state().t, sim.scenario().params.t_end, sim.state().arrived_count,
+                 sim.scenario().N(), sim.state().min_distance_now, human_bytes(out_.bytes_written()).c_str(),
+                 tty_ ? "   " : "\n");
     std::fflush(stderr);
   }
   ~Progress() {
@@ -79,7 +83,7 @@ class Progress {
   }
 
  private:
-  bool enabled_;
+  bool enabled_, tty_;
   RunWriter& out_;
   bool shown_ = false;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now(), last_{};

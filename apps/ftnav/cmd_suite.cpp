@@ -1,6 +1,7 @@
 // ftnav suite NAME | ftnav compare SCENARIO: many runs, one table.
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -37,17 +38,31 @@ struct SuiteArgs {
   std::string out;
   unsigned jobs = 0;
   bool list = false, quiet = false;
-  Overrides overrides;  // compare only
+  Overrides overrides;  // compare: --set, --dt, --t-end, --seed; suite: --set, after each case's own
 };
 
-// "[12/40] random-20-5 lbf-paper: 20/20 arrived" on a terminal, redrawn in place
+// "[12/40] random-20-5 lbf-paper: 20/20 arrived" after each case on a terminal, redrawn in
+// place; into a file or a pipe, one such line a minute (a suite can run for an hour) and the
+// last one, with the minutes since the start
 auto progress_printer(bool quiet) {
-  const bool on = !quiet && isatty(STDERR_FILENO);
-  return [on](std::size_t done, std::size_t total, const CaseResult& r) {
-    if (!on) return;
-    std::fprintf(stderr, "\r  [%zu/%zu] %s %s: %zu/%zu arrived%s          ", done, total,
-                 r.spec.scenario.c_str(), r.controller.c_str(), r.summary.arrived, r.summary.agents,
-                 done == total ? "\n" : "");
+  const bool tty = isatty(STDERR_FILENO);
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point start = Clock::now();
+  auto last = std::make_shared<Clock::time_point>(start);
+  return [quiet, tty, start, last](std::size_t done, std::size_t total, const CaseResult& r) {
+    if (quiet) return;
+    const Clock::time_point now = Clock::now();
+    if (tty) {
+      std::fprintf(stderr, "\r  [%zu/%zu] %s %s: %zu/%zu arrived%s          ", done, total,
+                   r.spec.scenario.c_str(), r.controller.c_str(), r.summary.arrived, r.summary.agents,
+                   done == total ? "\n" : "");
+    } else {
+      if (now - *last < std::chrono::minutes(1) && done != total) return;
+      *last = now;
+      std::fprintf(stderr, "  [%zu/%zu] %s %s: %zu/%zu arrived (%.1f min)\n", done, total, r.spec.scenario.c_str(),
+                   r.controller.c_str(), r.summary.arrived, r.summary.agents,
+                   std::chrono::duration<double>(now - start).count() / 60.0);
+    }
     std::fflush(stderr);
   };
 }
@@ -98,7 +113,10 @@ void run_suite_command(const SuiteArgs& a) {
     for (const auto& s : suites()) std::cout << s.name << "\t" << s.summary << "\n";
     return;
   }
-  const std::vector<SuiteCase> cases = suite_cases(a.name);
+  std::vector<SuiteCase> cases = suite_cases(a.name);
+  // the command line's settings after the case's own: they win (the tables show them)
+  for (SuiteCase& c : cases)
+    c.overrides.settings.insert(c.overrides.settings.end(), a.overrides.settings.begin(), a.overrides.settings.end());
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path("out") / ("suite-" + a.name)
                                                     : std::filesystem::path(a.out);
   // under mpirun, rank 0 writes and prints; the others run their share of the cases
@@ -144,6 +162,7 @@ void add_suite_commands(CLI::App& app) {
   suite->add_flag("--list", s->list, "list the suites");
   suite->add_option("--out", s->out, "output directory; default: out/suite-NAME")->check(kNonEmptyPath);
   add_common(suite, *s);
+  add_set_option(*suite, s->overrides.settings);
   suite->callback([s] { run_suite_command(*s); });
 
   auto c = std::make_shared<SuiteArgs>();

@@ -23,6 +23,9 @@ inline const CLI::Validator kNonEmptyPath(
 /// a team for nothing (a 1e8 request aborted on memory).
 constexpr int kMaxThreads = 1024;
 
+/// Adds --set KEY=VALUE (repeatable) to a command.
+void add_set_option(CLI::App& cmd, std::vector<std::string>& settings);
+
 /// Adds --set, --dt, --t-end and --seed (scenario_io.hpp's Overrides) to a command.
 void add_override_options(CLI::App& cmd, Overrides& o);
 
