@@ -18,7 +18,7 @@ shift || true
 build="${FTNAV_FUZZ_BUILD_DIR:-build/fuzz}"
 targets="${FTNAV_FUZZ_TARGETS:-scenario set verify}"
 cxx="${CXX:-$(command -v clang++-14 || command -v clang++)}"
-flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g"
+flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1"
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_CXX_FLAGS="$flags" -DFTNAV_BUILD_FUZZ=ON -DFTNAV_BUILD_TESTS=OFF \

@@ -11,9 +11,10 @@ function(ftnav_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     FTNAV_EXE="$<TARGET_FILE:ftnav>" FTNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  # -O1 in Release: a test's own code needs no -O3 (the library it tests keeps its flags), and
-  # compiles in a quarter less time (lbf_test.cpp: 23.5 -> 17.6 s)
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-restrict $<$<CONFIG:Release>:-O1>)
+  # -O1 in Release and RelWithDebInfo (the asan preset): a test's own code needs no more (the
+  # library it tests keeps its flags), and compiles in less time (lbf_test.cpp: 23.5 -> 17.6 s
+  # in Release; under the sanitizers with line tables only, -g1, 72 -> 37 s)
+  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-restrict $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
   if(TARGET ftnav)
     add_dependencies(${name} ftnav)
   endif()
