@@ -20,7 +20,9 @@ docs/reliability.md for it:
                                     (docs/reliability.md, "The hostile sweep")
     hostile.py FTNAV_EXE --only CLASS ...
 
-Cases that set a resource limit (ulimit -v) are left out with --no-limits (sanitizer builds).
+Cases that set a resource limit (ulimit -v), and the R = 1e6 case (1.6e6 fence agents, 1.4 GB,
+over two minutes under ASan), are left out with --no-limits (sanitizer builds; the Release sweep
+runs them).
 """
 
 import argparse
@@ -270,7 +272,7 @@ def resources(limits):
     return cases
 
 
-def numeric_extremes():
+def numeric_extremes(big=True):
     cases = []
     for setting in ("k1=1e200", "k1=1e300", "eps=1e-300", "alpha=1e-9", "alpha=0.999999", "goal_tolerance=1e-300",
                     "max_speed=1e-300", "max_speed=1e300", "d_c=1.98000000001", "r=1e-9"):
@@ -279,11 +281,14 @@ def numeric_extremes():
     cases.append(Case("numeric extremes", "dt = 1e-9, 10 steps",
                       lambda c: expect_run(c, ["run", base(c), "--dt", "1e-9", "--t-end", "1e-8"])))
     # R = 1e6 m brings the automatic fence: 1.6e6 static agents, a 222 MB scenario.json. That
-    # takes 14 s in Release and more than 60 s under ASan (CI, stop 19), hence its own timeout.
-    cases.append(Case("numeric extremes", "R = 1e6, agents 1e5 m apart",
-                      lambda c: expect_run(c, ["run", base(c, R=1e6, agents=[{"start": [-5e4, 0], "goal": [5e4, 0]},
-                                                                        {"start": [5e4, 1], "goal": [-5e4, 1]}])],
-                                           timeout=400)))
+    # takes 14 s in Release and more than 60 s under ASan (CI, stop 19), hence its own timeout;
+    # under the sanitizers (big=False) it made the sweep the last test to end (211 s), and the
+    # fence's code runs there in Extremes.HugeWorkspaceWithItsFenceOneStep
+    if big:
+        cases.append(Case("numeric extremes", "R = 1e6, agents 1e5 m apart",
+                          lambda c: expect_run(c, ["run", base(c, R=1e6, agents=[{"start": [-5e4, 0], "goal": [5e4, 0]},
+                                                                            {"start": [5e4, 1], "goal": [-5e4, 1]}])],
+                                               timeout=400)))
     for controller in ("lbf-paper", "gradient", "orca", "cbf-qp", "apf"):
         cases.append(Case("numeric extremes", "k1=1e300 with " + controller,
                           lambda c, ctl=controller: expect_run(c, ["run", base(c), "--controller", ctl, "--set", "k1=1e300"] +
@@ -498,7 +503,7 @@ def determinism():
 
 
 def all_cases(limits):
-    return (malformed_json() + field_values() + settings() + command_line() + resources(limits) + numeric_extremes() +
+    return (malformed_json() + field_values() + settings() + command_line() + resources(limits) + numeric_extremes(limits) +
             files() + two_writers() + signals() + tampered() + determinism())
 
 
