@@ -3,30 +3,18 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <map>
-#include <sstream>
 
 #include "cli_test_util.hpp"
+#include "csv_test_util.hpp"
 
 namespace ftnav::test {
 namespace {
 
 // the value of `column` in the first data row of a CSV text
 std::string first_row_value(const std::string& csv, const std::string& column) {
-  std::istringstream in(csv);
-  std::string header, row;
-  std::getline(in, header);
-  std::getline(in, row);
-  auto split = [](const std::string& line) {
-    std::vector<std::string> out;
-    std::stringstream s(line);
-    for (std::string cell; std::getline(s, cell, ',');) out.push_back(cell);
-    return out;
-  };
-  const auto h = split(header), r = split(row);
-  for (std::size_t k = 0; k < h.size() && k < r.size(); ++k)
-    if (h[k] == column) return r[k];
-  return "(no column " + column + ")";
+  const auto rows = csv_rows(csv);
+  if (rows.empty() || !rows[0].count(column)) return "(no column " + column + ")";
+  return rows[0].at(column);
 }
 
 // compare turned --dt back into text with std::to_string: 1e-7 became "0.000000" (refused) and
@@ -51,31 +39,6 @@ TEST(CmdCompare, BadDtNamesTheFlag) {
   const CliResult r = dir.ftnav("compare circle-4 --controllers gradient --dt -1");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "error: command line: --dt: must be > 0, got -1\n");
-}
-
-// every row of a CSV text as column -> value (a quoted cell may hold commas: "random-20, 5 m/s")
-std::vector<std::map<std::string, std::string>> csv_rows(const std::string& csv) {
-  std::istringstream in(csv);
-  auto split = [](const std::string& line) {
-    std::vector<std::string> out(1);
-    bool quoted = false;
-    for (const char c : line) {
-      if (c == '"') quoted = !quoted;
-      else if (c == ',' && !quoted) out.emplace_back();
-      else out.back() += c;
-    }
-    return out;
-  };
-  std::string line;
-  std::getline(in, line);
-  const auto h = split(line);
-  std::vector<std::map<std::string, std::string>> rows;
-  while (std::getline(in, line)) {
-    const auto r = split(line);
-    auto& row = rows.emplace_back();
-    for (std::size_t k = 0; k < h.size() && k < r.size(); ++k) row[h[k]] = r[k];
-  }
-  return rows;
 }
 
 // a suite's --set reaches every case after the case's own settings (the matched suite's
@@ -109,6 +72,7 @@ TEST(CmdSuite, OffATerminalTheLastCaseIsReported) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rows = csv_rows(read_text(dir.work() / "t" / "cases.csv"));
   const std::string last = "[" + std::to_string(rows.size()) + "/" + std::to_string(rows.size()) + "] ";
+  ASSERT_NE(r.err.find(last), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find(last), r.err.rfind("["));  // one report, the last
   EXPECT_NE(r.err.find(" min)\n"), std::string::npos) << r.err;
   const CliResult quiet = dir.ftnav("suite circle --controllers gradient --out q --quiet --set t_end=0.002");

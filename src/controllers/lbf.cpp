@@ -197,8 +197,8 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     return r;
   }
 
-  // The sidestep under a speed limit (called only with option sidestep > 0), a traffic rule that turns a jam into a roundabout: when
-  // i's nearest agent j moves (not arrived) and closes on it, c = -u . (v_i - v_j) > 0 with
+  // The sidestep under a speed limit (called only with option sidestep > 0), a traffic rule
+  // that turns a jam into a roundabout: when i's nearest agent j moves (not arrived) and closes on it, c = -u . (v_i - v_j) > 0 with
   // both agents' velocities of the last step, and the gap d - d_c' is below H c / v_max (H =
   // option sidestep [m]), the nominal gains f v_max to the left of the way to the goal,
   // f = 1 - gap / (H c / v_max) in (0, 1]. Both agents of a head-on pair turn left and pass; a
