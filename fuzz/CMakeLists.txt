@@ -8,21 +8,33 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "not ${CMAKE_CXX_COMPILER_ID}")
 endif()
 
-# Only the sources each target runs, compiled into it (instrumented through CMAKE_CXX_FLAGS,
-# which scripts/fuzz.sh sets to -fsanitize=fuzzer-no-link,address,undefined): a rebuild after a
-# change elsewhere in the library is then a few files, and an execution does not pay for code
-# it never runs.
-set(FTNAV_READER_SOURCES scenario_io.cpp scenario_write.cpp error.cpp fence.cpp generators.cpp neighbors.cpp
-                          world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp events_io.cpp memory.cpp)
-set(FTNAV_VERIFY_SOURCES verify.cpp verify_world.cpp run_dir.cpp sha256.cpp temp_files.cpp output.cpp)
-list(TRANSFORM FTNAV_READER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
-list(TRANSFORM FTNAV_VERIFY_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
-add_library(ftnav_fuzz_reader OBJECT ${FTNAV_READER_SOURCES})
-target_include_directories(ftnav_fuzz_reader PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(ftnav_fuzz_reader PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
-target_compile_features(ftnav_fuzz_reader PUBLIC cxx_std_20)
-if(FTNAV_PCH)
-  target_precompile_headers(ftnav_fuzz_reader PRIVATE <nlohmann/json.hpp> <Eigen/Dense>)
+# Beside the tests (the asan preset: clang, CMAKE_CXX_FLAGS with
+# -fsanitize=fuzzer-no-link,address,undefined) the targets link the library the sanitized tests
+# use, so it is compiled once for both. Alone (scripts/fuzz.sh's own build/fuzz), only the
+# sources each target runs are compiled into it: a rebuild after a change elsewhere in the
+# library is then a few files.
+if(FTNAV_BUILD_TESTS)
+  add_library(ftnav_fuzz_reader INTERFACE)
+  target_link_libraries(ftnav_fuzz_reader INTERFACE ftnav_core)
+  target_include_directories(ftnav_fuzz_reader INTERFACE ${PROJECT_SOURCE_DIR}/src)
+  set(FTNAV_SET_SOURCES)
+  set(FTNAV_VERIFY_SOURCES)
+else()
+  set(FTNAV_READER_SOURCES scenario_io.cpp scenario_write.cpp error.cpp fence.cpp generators.cpp
+                           neighbors.cpp world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp
+                           events_io.cpp memory.cpp)
+  set(FTNAV_SET_SOURCES resolve.cpp)
+  set(FTNAV_VERIFY_SOURCES verify.cpp verify_world.cpp run_dir.cpp sha256.cpp temp_files.cpp output.cpp)
+  list(TRANSFORM FTNAV_READER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
+  list(TRANSFORM FTNAV_SET_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
+  list(TRANSFORM FTNAV_VERIFY_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
+  add_library(ftnav_fuzz_reader OBJECT ${FTNAV_READER_SOURCES})
+  target_include_directories(ftnav_fuzz_reader PUBLIC ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(ftnav_fuzz_reader PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+  target_compile_features(ftnav_fuzz_reader PUBLIC cxx_std_20)
+  if(FTNAV_PCH)
+    target_precompile_headers(ftnav_fuzz_reader PRIVATE <nlohmann/json.hpp> <Eigen/Dense>)
+  endif()
 endif()
 
 function(ftnav_fuzz_target name)
@@ -33,5 +45,5 @@ function(ftnav_fuzz_target name)
 endfunction()
 
 ftnav_fuzz_target(scenario_fuzz)
-ftnav_fuzz_target(set_fuzz ${PROJECT_SOURCE_DIR}/src/resolve.cpp)
+ftnav_fuzz_target(set_fuzz ${FTNAV_SET_SOURCES})
 ftnav_fuzz_target(verify_fuzz ${FTNAV_VERIFY_SOURCES})

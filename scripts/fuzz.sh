@@ -3,8 +3,8 @@
 #   scenario  the scenario reader (fuzz/scenario_fuzz.cpp)
 #   set       the --set parser on fixed base documents (fuzz/set_fuzz.cpp)
 #   verify    ftnav verify's reader and checks (fuzz/verify_fuzz.cpp)
-# Configures a clang build with address and undefined-behaviour sanitizers in build/fuzz,
-# builds the targets and runs each on a copy of its seed corpus fuzz/corpus/<target> (new
+# Configures a clang build with address and undefined-behaviour sanitizers in build/fuzz (or
+# uses FTNAV_FUZZ_BUILD_DIR if it is configured with them, as build/asan is), builds the targets and runs each on a copy of its seed corpus fuzz/corpus/<target> (new
 # inputs found go to build/fuzz/corpus/<target>, the seeds stay as they are). A crash, leak or
 # hang leaves its input in build/fuzz/artifacts/ and exits non-zero.
 #   scripts/fuzz.sh [SECONDS] [extra libFuzzer options...]
@@ -20,9 +20,13 @@ targets="${FTNAV_FUZZ_TARGETS:-scenario set verify}"
 cxx="${CXX:-$(command -v clang++-14 || command -v clang++)}"
 flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g1"
 
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
-  -DCMAKE_CXX_FLAGS="$flags" -DFTNAV_BUILD_FUZZ=ON -DFTNAV_BUILD_TESTS=OFF \
-  -DFTNAV_BUILD_APPS=OFF -DFTNAV_BUILD_PYTHON=OFF -DFTNAV_BUILD_BENCH=OFF -DFTNAV_MPI=OFF >/dev/null
+# a build directory already configured with the fuzz targets (the asan preset's build/asan, which
+# scripts/test.sh passes) is only brought up to date; any other is configured here
+if ! grep -qs '^FTNAV_BUILD_FUZZ:BOOL=ON' "$build/CMakeCache.txt"; then
+  cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
+    -DCMAKE_CXX_FLAGS="$flags" -DFTNAV_BUILD_FUZZ=ON -DFTNAV_BUILD_TESTS=OFF \
+    -DFTNAV_BUILD_APPS=OFF -DFTNAV_BUILD_PYTHON=OFF -DFTNAV_BUILD_BENCH=OFF -DFTNAV_MPI=OFF >/dev/null
+fi
 names=()
 for t in $targets; do names+=("${t}_fuzz"); done
 cmake --build "$build" -j"${FTNAV_FUZZ_JOBS:-2}" --target "${names[@]}" >/dev/null

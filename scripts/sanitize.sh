@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds and runs the whole test suite under AddressSanitizer and UndefinedBehaviorSanitizer:
-# the CMake presets "asan" (build/asan, RelWithDebInfo, -fsanitize=address,undefined). Any
+# the CMake preset "asan" (build/asan, clang, RelWithDebInfo, -fsanitize=address,undefined, with
+# the fuzz targets). Any
 # sanitizer report fails its test. Extra arguments go to ctest (e.g. -R cli_).
 #   scripts/sanitize.sh [ctest options...]
 # FTNAV_SANITIZE_JOBS sets the build parallelism (default 2).

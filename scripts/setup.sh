@@ -5,9 +5,10 @@ packages=(build-essential cmake git pkg-config
           libeigen3-dev nlohmann-json3-dev libcli11-dev libboost-dev
           googletest libgtest-dev libgmock-dev libbenchmark-dev
           python3 python3-dev python3-numpy python3-matplotlib python3-pytest python3-pybind11 pybind11-dev)
-# scripts/fuzz.sh (scripts/test.sh runs it unless FTNAV_QUICK=1): clang, and the libFuzzer and
-# sanitizer runtimes (libclang_rt.fuzzer-x86_64.a), which clang-14 only recommends
-packages+=(clang-14 libclang-rt-14-dev)
+# the sanitizer build and scripts/fuzz.sh (scripts/test.sh runs both unless FTNAV_QUICK=1): clang,
+# the libFuzzer and sanitizer runtimes (libclang_rt.fuzzer-x86_64.a) and its OpenMP runtime,
+# which clang-14 only recommends
+packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
 # `pip install .` (ctest python_pip_install): a venv (its pip and setuptools come from
 # python3.11-venv's bundled wheels), setuptools' backend and bdist_wheel
 packages+=(python3-venv python3-setuptools python3-wheel)

@@ -74,7 +74,7 @@ if(FTNAV_PCH)
 endif()
 # no fused multiply-add contraction: results must not depend on how the compiler schedules
 # (-Wno-restrict: GCC 12 false positive on std::string concatenation, GCC bug 105651)
-target_compile_options(ftnav_core PRIVATE -Wall -Wextra -Wpedantic -Wno-restrict -ffp-contract=off)
+target_compile_options(ftnav_core PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict> -ffp-contract=off)
 
 install(TARGETS ftnav_core EXPORT ftnavTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

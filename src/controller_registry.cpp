@@ -95,7 +95,9 @@ OptionSpec OptionSpec::boolean(std::string key, bool default_value, std::string 
 void OptionReader::check_all(const std::string& controller) const {
   std::vector<std::string> keys;
   for (const OptionSpec& s : specs_) keys.push_back(s.key);
-  for (const auto& [key, value] : options_.items()) {
+  for (const auto& item : options_.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
+    const nlohmann::json& value = item.value();
     const OptionSpec* spec = find_spec(specs_, key);
     if (!spec) {
       // --set puts any word that is not a scenario field here: "kk1" may mean the field k1
@@ -173,7 +175,9 @@ const nlohmann::json& options_for(const Scenario& scenario, const std::string& n
   const nlohmann::json& o = scenario.options;
   path = "options";
   if (!o.is_object() || o.empty()) return o;
-  for (const auto& [key, value] : o.items()) {
+  for (const auto& item : o.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
+    const nlohmann::json& value = item.value();
     const bool controller = std::any_of(table().begin(), table().end(), [&](const ControllerInfo& c) { return c.name == key; });
     if (!controller || !value.is_object()) return o;  // flat: the options of the scenario's controller
   }

@@ -14,7 +14,7 @@ function(ftnav_add_test name)
   # -O1 in Release and RelWithDebInfo (the asan preset): a test's own code needs no more (the
   # library it tests keeps its flags), and compiles in less time (lbf_test.cpp: 23.5 -> 17.6 s
   # in Release; under the sanitizers with line tables only, -g1, 72 -> 37 s)
-  target_compile_options(${name} PRIVATE -Wall -Wextra -Wno-restrict $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
+  target_compile_options(${name} PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict> $<$<CONFIG:Release,RelWithDebInfo>:-O1>)
   if(TARGET ftnav)
     add_dependencies(${name} ftnav)
   endif()

@@ -9,6 +9,19 @@
 
 #include "cli_test_util.hpp"
 
+// AddressSanitizer's shadow memory is address space: GCC says so with __SANITIZE_ADDRESS__,
+// clang with __has_feature(address_sanitizer)
+#if defined(__SANITIZE_ADDRESS__)
+#define FTNAV_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FTNAV_ASAN 1
+#endif
+#endif
+#ifndef FTNAV_ASAN
+#define FTNAV_ASAN 0
+#endif
+
 namespace ftnav::test {
 namespace {
 
@@ -431,7 +444,7 @@ TEST(CliResources, AThreadCountBeyondTheBoundIsRefused) {
 }
 
 TEST(CliResources, AScenarioLargerThanTheMemoryAllowedIsRefusedBeforeItsAgentsAreMade) {
-#if defined(__SANITIZE_ADDRESS__)
+#if FTNAV_ASAN
   GTEST_SKIP() << "--max-memory limits the address space, of which AddressSanitizer needs terabytes";
 #endif
   TempDir dir("resources");
@@ -451,7 +464,7 @@ TEST(CliResources, AScenarioLargerThanTheMemoryAllowedIsRefusedBeforeItsAgentsAr
 TEST(CliResources, UnderAnAddressSpaceLimitARunIsRefusedOrFailsWithOneLineNeverAborts) {
   // it aborted (exit 134) with temporary files left. Now the estimate refuses it (exit 2), or an
   // allocation that fails halfway is exit 1 (std::bad_alloc through every parallel region)
-#if defined(__SANITIZE_ADDRESS__)
+#if FTNAV_ASAN
   GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: no ulimit -v run under it";
 #endif
   TempDir dir("resources");

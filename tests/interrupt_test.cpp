@@ -284,7 +284,7 @@ TEST(OutputFaults, FullDiskAtTrajectory) {
   expect_full_disk_error(r, "trajectory.csv", 1);
   // scenario.json was complete before the run; no trajectory, distances or summary appear
   EXPECT_EQ(entries(dir.work() / "out"), std::vector<std::string>{"scenario.json"});
-  EXPECT_NO_THROW(json::parse(read_text(dir.work() / "out/scenario.json")));
+  EXPECT_NO_THROW((void)json::parse(read_text(dir.work() / "out/scenario.json")));
 }
 
 TEST(OutputFaults, FullDiskAtSummary) {

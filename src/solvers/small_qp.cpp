@@ -108,8 +108,8 @@ SmallQp::Status SmallQp::solve(const Eigen::Ref<const Eigen::VectorXd>& u_nom_in
     }
     if (p < 0) return finish(Status::optimal);
 
-    // step 2: raise lambda_p until p is tight, dropping active rows on the way
-    double lambda_p = 0.0;
+    // step 2: raise lambda_p until p is tight, dropping active rows on the way (its value is not
+    // kept: a full step refreshes the multipliers from the new active set)
     const Vec a_p = row(p);
     for (;;) {
       if (++iterations_ > max_iterations) return finish(Status::iteration_limit);
@@ -146,7 +146,6 @@ SmallQp::Status SmallQp::solve(const Eigen::Ref<const Eigen::VectorXd>& u_nom_in
       const double t = std::min(t1, t2);
       if (!dependent) u -= t * z;
       lambda_W -= t * r;
-      lambda_p += t;
 
       if (t2 <= t1) {
         // full step: p joins the active set; refresh u and lambda_W exactly from it
