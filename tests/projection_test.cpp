@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "solvers/projection.hpp"
@@ -124,6 +125,80 @@ TEST(Projection, RowsOfVeryDifferentScalesMatchDykstra) {
         compared += expect_matches_reference(in, "rows scaled 1e-9..1e9");
       }
   EXPECT_GE(compared, tried * 9 / 10);
+}
+
+// The screening of active sets of 3 to 6 rows (project_onto_polyhedron's `screen`) against
+// the exact test of every set: the same return and the same bits of w, on instances made to
+// sit at its thresholds: random rows of scales 1e-9..1e9, vertices with more active rows than
+// unknowns moved by 1e-12..1e-3 (multipliers and slacks near zero), nearly dependent rows
+// (copies turned by 1e-10..1e-2) and the shape of lbf's pair solve (4 unknowns: a clearance
+// row (-u, u), crowd rows on one agent's half, barrier rows (g, h) and (h, g)).
+bool same_bits(const SmallVec& a, const SmallVec& b) {
+  if (a.size() != b.size()) return false;
+  for (int k = 0; k < a.size(); ++k)
+    if (std::memcmp(&a(k), &b(k), sizeof(double)) != 0) return false;
+  return true;
+}
+
+void expect_screen_changes_nothing(const Instance& in, int& sets_of_three_or_more) {
+  SmallVec fast, slow;
+  const bool ok_fast = project_onto_polyhedron(in.w0, in.A, in.b, fast);
+  const bool ok_slow = project_onto_polyhedron(in.w0, in.A, in.b, slow, 1e-9, false);
+  EXPECT_EQ(ok_fast, ok_slow);
+  EXPECT_TRUE(same_bits(fast, slow)) << "screened " << fast.transpose() << "\nexact    " << slow.transpose();
+  // counts the instances whose answer is not w0, a row's or a pair's projection: the screen ran
+  if (ok_slow && in.A.cols() >= 3 && in.A.rows() >= 3 && worst_violation(in.A, in.b, in.w0) > 0.0) {
+    int tight = 0;
+    for (int k = 0; k < in.A.rows(); ++k)
+      tight += std::abs(in.A.row(k).dot(slow) - in.b(k)) <= 1e-9 * (1.0 + std::abs(in.b(k))) * in.A.row(k).norm();
+    sets_of_three_or_more += tight >= 3;
+  }
+}
+
+TEST(Projection, ScreeningActiveSetsChangesNoBit) {
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> u01(0.0, 1.0), ulog(-12.0, -2.0);
+  int sets_of_three_or_more = 0;
+  for (int rep = 0; rep < 400; ++rep)
+    for (int n = 3; n <= 6; ++n) {
+      const int m = 3 + static_cast<int>(rng() % 10);
+      SCOPED_TRACE(testing::Message() << "rep " << rep << " n " << n << " m " << m);
+      expect_screen_changes_nothing(feasible_instance(n, m, rep % 2 ? 9.0 : 0.0, rng), sets_of_three_or_more);
+      // a vertex p where every row is active, moved by a tiny amount per row
+      Instance v{SmallVec(n), SmallRows(m, n), SmallRhs(m)};
+      const SmallVec p = gaussian_vec(n, rng);
+      v.w0 = p;
+      for (int k = 0; k < m; ++k) {
+        SmallVec a = gaussian_vec(n, rng);
+        if (k > 0 && u01(rng) < 0.3) {  // a near copy of the last row
+          a = v.A.row(k - 1).transpose() + std::pow(10.0, ulog(rng)) * gaussian_vec(n, rng);
+        }
+        v.A.row(k) = a.transpose();
+        v.b(k) = a.dot(p) + (u01(rng) < 0.5 ? 0.0 : std::pow(10.0, ulog(rng)) * (u01(rng) - 0.5));
+        v.w0 += (u01(rng) < 0.2 ? std::pow(10.0, ulog(rng)) : u01(rng)) * a;
+      }
+      expect_screen_changes_nothing(v, sets_of_three_or_more);
+    }
+  for (int rep = 0; rep < 2000; ++rep) {  // lbf's pair solve in 2D
+    const SmallVec u = gaussian_vec(2, rng).normalized(), g_i = gaussian_vec(2, rng), h_i = gaussian_vec(2, rng),
+                   g_j = gaussian_vec(2, rng), h_j = gaussian_vec(2, rng);
+    const int crowd = static_cast<int>(rng() % 4);
+    Instance pr{gaussian_vec(4, rng, 5.0), SmallRows::Zero(3 + crowd, 4), SmallRhs(3 + crowd)};
+    pr.A.row(0) << -u.transpose(), u.transpose();
+    pr.b(0) = u01(rng) - 0.2;
+    for (int q = 0; q < crowd; ++q) {
+      const SmallVec c = gaussian_vec(2, rng).normalized();
+      if (q % 2) pr.A.row(1 + q) << c.transpose(), 0.0, 0.0; else pr.A.row(1 + q) << 0.0, 0.0, c.transpose();
+      pr.b(1 + q) = u01(rng);
+    }
+    pr.A.row(1 + crowd) << g_i.transpose(), h_i.transpose();
+    pr.A.row(2 + crowd) << h_j.transpose(), g_j.transpose();
+    pr.b(1 + crowd) = -u01(rng);
+    pr.b(2 + crowd) = u01(rng) < 0.5 ? 0.0 : -u01(rng);
+    expect_screen_changes_nothing(pr, sets_of_three_or_more);
+  }
+  // not vacuous: many answers lie on three or more rows, where the screen acts
+  EXPECT_GE(sets_of_three_or_more, 300);
 }
 
 // Regression: one row's normal is 1e9 times the other's. With one tolerance for all rows the

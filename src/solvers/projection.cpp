@@ -2,13 +2,94 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ftnav {
+
+namespace {
+
+// The next larger mask with as many bits set (the masks of one size in increasing order)
+std::uint32_t next_of_same_size(std::uint32_t mask) {
+  const std::uint32_t low = mask & (~mask + 1u), up = mask + low;
+  return up | (((up ^ mask) >> 2) / low);
+}
+
+// Screening of an active set of R = 3 to 6 rows before the exact test below: its multipliers
+// lambda = G^-1 r from the rows' Gram matrix G (gram, m x m, row-major, of unit normals) and
+// residuals r_k = a_k . w0 - b_k, then the rows' values at the point they give. True only where
+// that test must fail too: a multiplier or a row is wrong by more than the margin M. M bounds
+// the difference of two solutions of the same system in floating point, about kappa eps (the
+// condition number times the machine epsilon), with a factor 1e4 to spare and at least 1e-6.
+// kappa is bounded by R trace(G^-1) (|G| <= R for unit rows), the trace from the Cholesky
+// factor: Cholesky is backward stable for any positive definite G (the factor is exact for a
+// G + dG with |dG| about R^2 eps), so the bound holds while trace(G^-1) stays below 1e10. (An
+// estimate from a closed-form inverse is no bound: for three nearly equal rows it gave 1e8
+// where the solve was wrong by 1e-2.) Where M passes 1e-2 the exact test alone decides. So the
+// first set that passes, and the bits of the answer, are the unscreened enumeration's
+// (tests/projection_test.cpp compares them).
+template <int R>
+bool screened_out(const int* rows, int m, const double* gram, const double* res, double tol, double w0n,
+                  const SmallRhs& bn) {
+  using Mat = Eigen::Matrix<double, R, R>;
+  using Col = Eigen::Matrix<double, R, 1>;
+  Mat G;
+  Col r;
+  double scale = 1.0 + w0n;  // of the data: the residuals' rounding is eps times it
+  for (int p = 0; p < R; ++p) {
+    r(p) = res[rows[p]];
+    scale = std::max(scale, 1.0 + w0n + std::abs(bn(rows[p])));
+    for (int q = 0; q < R; ++q) G(p, q) = gram[rows[p] * m + rows[q]];
+  }
+  const Eigen::LLT<Mat> llt(G);
+  if (llt.info() != Eigen::Success) return false;
+  // trace(G^-1) = |L^-1|_F^2 bounds |G^-1|, so kappa <= |G| trace(G^-1) <= R trace(G^-1); the
+  // columns y of L^-1 by forward substitution (Eigen's triangular matrix solve packs its
+  // operands for a GEMM: 40 % of the screen's cost at these sizes)
+  const Mat& L = llt.matrixLLT();  // lower triangle
+  double trace_inv = 0.0;
+  for (int c = 0; c < R; ++c) {
+    double y[R];
+    for (int i = c; i < R; ++i) {
+      double t = i == c ? 1.0 : 0.0;
+      for (int k = c; k < i; ++k) t -= L(i, k) * y[k];
+      y[i] = t / L(i, i);
+      trace_inv += y[i] * y[i];
+    }
+  }
+  if (!(trace_inv < 1e10)) return false;
+  const Col lambda = llt.solve(r);
+  const double kappa = R * trace_inv;
+  const double margin = std::max(1e-6, 1e4 * std::numeric_limits<double>::epsilon() * kappa);
+  if (!(margin <= 1e-2) || !lambda.allFinite()) return false;
+  const double big = lambda.cwiseAbs().maxCoeff();
+  scale += big;
+  if (lambda.minCoeff() < -tol * (1.0 + big) - margin * scale) return true;
+  for (int k = 0; k < m; ++k) {  // a_k . x - b_k with x = w0 - sum_p lambda_p a_rows[p]
+    double value = res[k];
+    for (int p = 0; p < R; ++p) value -= lambda(p) * gram[k * m + rows[p]];
+    const double slack = tol * (1.0 + std::abs(bn(k)) + w0n) + margin * (std::abs(res[k]) + R * scale);
+    if (value > slack) return true;
+  }
+  return false;
+}
+
+bool screened(int r, const int* rows, int m, const double* gram, const double* res, double tol, double w0n,
+              const SmallRhs& bn) {
+  switch (r) {
+    case 3: return screened_out<3>(rows, m, gram, res, tol, w0n, bn);
+    case 4: return screened_out<4>(rows, m, gram, res, tol, w0n, bn);
+    case 5: return screened_out<5>(rows, m, gram, res, tol, w0n, bn);
+    case 6: return screened_out<6>(rows, m, gram, res, tol, w0n, bn);
+    default: return false;
+  }
+}
+
+}  // namespace
 
 // Over 80 lines: the rows' scaling, the feasibility test and the search over active sets (one
 // and two rows in closed form), one algorithm that reads best whole.
 bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const SmallRhs& b, SmallVec& w,
-                             double tol) {
+                             double tol, bool screen) {
   // rows scaled to unit normals first: a barrier row's normal can be 1e9 times a clearance
   // row's, and one global scale would make the clearance row vanish in the tolerance and in
   // the rank test. A zero row is 0 <= b: dropped, or the set is empty.
@@ -67,12 +148,20 @@ bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const Small
       if (lp < -tol * scale || lq < -tol * scale) continue;
       if (accept(w0 - lp * An.row(p).transpose() - lq * An.row(q).transpose())) return true;
     }
+  double gram[kMaxRows * kMaxRows], res[kMaxRows];  // for screened_out: a_p . a_q, a_k . w0 - b_k
+  if (std::min(m, n) >= 3)
+    for (int p = 0; p < m; ++p) {
+      res[p] = An.row(p).dot(w0) - bn(p);
+      for (int q = 0; q < m; ++q) gram[p * m + q] = An.row(p).dot(An.row(q));
+    }
   for (int size = 3; size <= std::min(m, n); ++size) {
-    for (std::uint32_t mask = 1; mask < (1u << m); ++mask) {
-      if (__builtin_popcount(mask) != size) continue;
+    // the masks of `size` rows in increasing order, each from the last (Gosper: the lowest run
+    // of ones moves up by one, the rest of it drops to the bottom), not all 2^m filtered
+    for (std::uint32_t mask = (1u << size) - 1; mask < (1u << m); mask = next_of_same_size(mask)) {
       int rows[kMaxRows], r = 0;  // size <= n <= kMaxDim
       for (int k = 0; k < m; ++k)
         if (mask & (1u << k)) rows[r++] = k;
+      if (screen && screened(r, rows, m, gram, res, tol, w0n, bn)) continue;
       SmallRows As(r, A.cols());
       SmallRhs bs(r);
       for (int q = 0; q < r; ++q) {

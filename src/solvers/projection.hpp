@@ -17,9 +17,11 @@ using SmallRows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxR
 using SmallRhs = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxRows, 1>;
 
 /// Projects w0 onto {w : A w <= b}. Returns false if no active set satisfies the KKT
-/// conditions (the set is empty, up to the tolerance), leaving w = w0.
+/// conditions (the set is empty, up to the tolerance), leaving w = w0. `screen` false tests
+/// every active set of 3 or more rows exactly, without first screening out those that must fail:
+/// the same result, bit for bit, only slower (the tests compare the two).
 bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const SmallRhs& b, SmallVec& w,
-                             double tol = 1e-9);
+                             double tol = 1e-9, bool screen = true);
 
 /// Speed limits ||w_blk|| <= limit[blk] for each block of `dim` entries of w (limit 0: none),
 /// the rows A w <= b kept: w0, the smallest-norm point of the rows, and w are feasible, so every
