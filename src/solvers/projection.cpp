@@ -112,13 +112,23 @@ bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const Small
   bn.conservativeResize(m);
   // a row counts as met within tol, relative to the data of that row, in the unit of w
   const double w0n = w0.norm();
+  auto met = [&](int k, double value) { return value <= tol * (1.0 + std::abs(bn(k)) + w0n); };
   auto feasible = [&](const SmallVec& x) {
     for (int k = 0; k < m; ++k)
-      if (An.row(k).dot(x) - bn(k) > tol * (1.0 + std::abs(bn(k)) + w0n)) return false;
+      if (!met(k, An.row(k).dot(x) - bn(k))) return false;
     return true;
   };
+  // each row's residual a_k . w0 - b_k and squared norm, once: w0's test, the multipliers of
+  // every set of rows
+  double res[kMaxRows], sq[kMaxRows];
+  bool inside = true;
+  for (int k = 0; k < m; ++k) {
+    res[k] = An.row(k).dot(w0) - bn(k);
+    sq[k] = An.row(k).squaredNorm();
+    inside = inside && met(k, res[k]);
+  }
   w = w0;
-  if (feasible(w0)) return true;
+  if (inside) return true;
   // subsets by increasing size, so the smallest active set wins among equals; sizes 1 and 2
   // (nearly every call) in closed form, in the same order as the general loop below
   const int n = static_cast<int>(A.cols());
@@ -129,31 +139,28 @@ bool project_onto_polyhedron(const SmallVec& w0, const SmallRows& A, const Small
   };
   // one active row a (|a| = 1 up to rounding): w = w0 - lambda a, lambda = (a.w0 - b) / a.a
   for (int k = 0; k < m; ++k) {
-    const double g = An.row(k).squaredNorm();
-    const double lambda = (An.row(k).dot(w0) - bn(k)) / g;
+    const double lambda = res[k] / sq[k];
     if (lambda < -tol * (1.0 + std::abs(lambda))) continue;
     if (accept(w0 - lambda * An.row(k).transpose())) return true;
   }
   // two active rows p < q (masks in increasing order): the 2 x 2 Gram system by Cramer's rule
   for (int q = 1; n >= 2 && q < m; ++q)
     for (int p = 0; p < q; ++p) {
-      const double gpp = An.row(p).squaredNorm(), gqq = An.row(q).squaredNorm(), gpq = An.row(p).dot(An.row(q));
+      const double gpp = sq[p], gqq = sq[q], gpq = An.row(p).dot(An.row(q));
       // the second pivot of the Gram matrix: ~0 for (anti)parallel rows, which a single row covers
       const double big = std::max(gpp, gqq), second = std::min(gpp, gqq) - gpq * gpq / big;
       if (second <= 1e-12) continue;
-      const double rp = An.row(p).dot(w0) - bn(p), rq = An.row(q).dot(w0) - bn(q);
+      const double rp = res[p], rq = res[q];
       const double det = gpp * gqq - gpq * gpq;
       const double lp = (gqq * rp - gpq * rq) / det, lq = (gpp * rq - gpq * rp) / det;
       const double scale = 1.0 + std::max(std::abs(lp), std::abs(lq));
       if (lp < -tol * scale || lq < -tol * scale) continue;
       if (accept(w0 - lp * An.row(p).transpose() - lq * An.row(q).transpose())) return true;
     }
-  double gram[kMaxRows * kMaxRows], res[kMaxRows];  // for screened_out: a_p . a_q, a_k . w0 - b_k
-  if (std::min(m, n) >= 3)
-    for (int p = 0; p < m; ++p) {
-      res[p] = An.row(p).dot(w0) - bn(p);
-      for (int q = 0; q < m; ++q) gram[p * m + q] = An.row(p).dot(An.row(q));
-    }
+  double gram[kMaxRows * kMaxRows];  // for screened_out: a_p . a_q (the product commutes exactly)
+  if (screen && std::min(m, n) >= 3)
+    for (int p = 0; p < m; ++p)
+      for (int q = p; q < m; ++q) gram[p * m + q] = gram[q * m + p] = An.row(p).dot(An.row(q));
   for (int size = 3; size <= std::min(m, n); ++size) {
     // the masks of `size` rows in increasing order, each from the last (Gosper: the lowest run
     // of ones moves up by one, the rest of it drops to the bottom), not all 2^m filtered
