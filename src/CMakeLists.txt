@@ -25,6 +25,7 @@ add_library(ftnav_core
   builtin_world.cpp
   controller_registry.cpp
   edit.cpp
+  renumber.cpp
   error.cpp
   events_io.cpp
   fence.cpp

@@ -6,18 +6,14 @@
 #include <cmath>
 
 #include "ftnav/error.hpp"
+#include "agent_arrays.hpp"
 #include "json_reader.hpp"
+#include "model_edit.hpp"
 #include "routing.hpp"
 #include "step_stages.hpp"
 #include "world_io.hpp"
 
 namespace ftnav {
-
-// Model's friend: the only code that changes a model after it was made.
-struct ModelEdit {
-  static Scenario& scenario(Model& m) { return m.scenario_; }
-  static void agents_changed(Model& m) { m.agents_changed(); }
-};
 
 namespace {
 
@@ -321,16 +317,7 @@ void remove_agent(Model& model, State& st, Workspace&, std::uint64_t id, const s
   erase_points(e.route_start, e.route, n, i, dim);
 
   if (st.arrived[i]) --st.arrived_count;
-  for (auto* v : {&st.x, &st.v, &st.velocity, &st.target, &st.goal_origin, &st.nominal}) erase_rows(*v, i, dim);
-  for (auto* v : {&st.barrier, &st.barrier_prev, &st.arrival_time, &st.path_length, &st.added_at, &st.goal_set_at,
-                  &st.neighborhood.distance})
-    erase_rows(*v, i, 1);
-  erase_rows(st.arrived, i, 1);
-  erase_rows(st.left, i, 1);
-  erase_rows(st.leg, i, 1);
-  erase_rows(st.id, i, 1);
-  erase_rows(st.neighborhood.obstacle, i, 1);
-  erase_rows(st.neighborhood.nearest, i, 1);
+  for_each_agent_array(st, dim, [&](auto& v, std::size_t width) { erase_rows(v, i, width); });
   for (std::size_t& j : st.neighborhood.nearest) j = j == i ? 0 : j > i ? j - 1 : j;  // a search hint only
   st.agents_changed = true;
 

@@ -25,7 +25,8 @@ void rk45_end_point(const Model& model, const State& st, Workspace::Impl& ws, do
     stage.arrived = st.arrived;
     stage.target = st.target;
     stage.leg = st.leg;
-    index_agents(ws.stage_grid, ws.stage_grid_built, s, x);
+    stage.id = st.id;  // ties and orientations follow the agents' ids
+    index_agents(ws.stage_grid, ws.stage_grid_built, s, x, st.id);
     stage.neighborhood.nearest.resize(n);
     stage.neighborhood.distance.resize(n);
     stage.neighborhood.obstacle.resize(st.neighborhood.obstacle.size());
@@ -129,20 +130,22 @@ bool propose(const Model& model, State& st, Workspace::Impl& ws, double h) {
   if (rk45) rk45_end_point(model, st, ws, h);
   ws.x_new.resize(n * dim);
   ws.arrive_at.resize(n);
-  // the lowest diverging agent, as a serial loop would report it
+  // the diverging agent of the lowest id
   const FirstTally bad = reduce_blocks(
       n, FirstTally{},
       [&](std::size_t begin, std::size_t end, FirstTally& part) {
         for (std::size_t i = begin; i < end; ++i)
-          if (!propose_agent(s, st, ws, h, rk45, i)) part.first = std::min(part.first, i);
+          if (!propose_agent(s, st, ws, h, rk45, i)) part.offer(i, st.id);
       },
-      [](FirstTally& acc, const FirstTally& part) { acc.first = std::min(acc.first, part.first); },
+      [&](FirstTally& acc, const FirstTally& part) {
+        if (part.first < n) acc.offer(part.first, st.id);
+      },
       ws.first_partials);
   if (bad.first < n) {
     double r2 = 0.0;
     for (std::size_t k = 0; k < dim; ++k) r2 += ws.x_new[bad.first * dim + k] * ws.x_new[bad.first * dim + k];
     st.stop_detail = (std::isfinite(r2) ? "farther than 10 R from the centre: " : "non-finite position: ") +
-                     at_time(bad.first, st.t + h);
+                     at_time(st.id[bad.first], st.t + h);
     stop(st, "diverged");
     return false;
   }

@@ -32,9 +32,13 @@ struct Nearest {
 };
 
 namespace detail {
-/// (d2, index) ordered lexicographically: the nearest, ties to the lowest index.
-inline bool closer(double d2, std::size_t i, double best_d2, std::size_t best_i) {
-  return d2 < best_d2 || (d2 == best_d2 && i < best_i);
+/// (d2, index) ordered lexicographically: the nearest, ties to the lowest index; with keys
+/// (UniformGrid::set_keys), ties between points of the first set to the lowest key.
+inline bool closer(double d2, std::size_t i, double best_d2, std::size_t best_i, const std::uint64_t* key = nullptr,
+                   std::size_t keyed = 0) {
+  if (d2 != best_d2) return d2 < best_d2;
+  if (key && i < keyed && best_i < keyed) return key[i] < key[best_i];
+  return i < best_i;
 }
 }  // namespace detail
 
@@ -50,6 +54,12 @@ class UniformGrid {
   void update(std::span<const double> a);
 
   std::size_t size() const { return na_ + fixed_.index.size(); }
+
+  /// Ties of distance between points of a go to the lowest key[i] instead of the lowest i
+  /// (the agents' ids: State::id), so that a nearest agent does not depend on how the agents
+  /// are numbered (src/renumber.hpp). key has one entry per point of a, and must outlive the
+  /// queries; an empty span: ties by index. Set after build() or update().
+  void set_keys(std::span<const std::uint64_t> key) { kinetic_.key = key.empty() ? nullptr : key.data(); }
 
   /// The points of a (indices [0, na)) in cell order: row by row of cells, so that points
   /// listed next to each other lie close in space. A loop over agents that queries the grid
@@ -111,6 +121,7 @@ class UniformGrid {
     double lo[3] = {0, 0, 0};                ///< lower corner [m]
     std::int64_t cells[3] = {1, 1, 1};       ///< cells per axis
     bool allow_sparse = true;                ///< may be sparse (the kinetic set's layer)
+    const std::uint64_t* key = nullptr;      ///< (n) the points' order for ties, or none (set_keys)
     bool sparse = false;                     ///< only the occupied cells are stored
     std::vector<std::uint32_t> cell_start;   ///< dense: (cells + 1) first slot of each cell;
                                              ///< sparse: (rows + 1) first slot of each row
@@ -185,7 +196,7 @@ class UniformGrid {
       for (std::uint32_t s = s0; s < s1; ++s) {
         const std::size_t i = index[s];
         const double d2 = dist2(p, s);
-        if (i != self && detail::closer(d2, i + offset, best_d2, best_i)) {
+        if (i != self && detail::closer(d2, i + offset, best_d2, best_i, key, index.size())) {
           best_d2 = d2;
           best_i = i + offset;
         }

@@ -8,6 +8,7 @@
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
 #include "parallel.hpp"
+#include "renumber.hpp"
 #include "step_stages.hpp"
 
 namespace ftnav {
@@ -106,7 +107,40 @@ void Simulation::before_edit() {
 
 void Simulation::log(Event e) { log_.push_back(std::move(e)); }
 
+// Along a Morton curve of the positions, from the slots as they are, if that keeps clearly more
+// nearest agents within kLocalSlots slots than the slots as they are (a ring generated in
+// order, rvo2-circle-N, is better as it is: its neighbours are next to each other already).
+void Simulation::sort_spatially() {
+  sorted_at_ = state_.steps;
+  const std::vector<std::size_t> order =
+      morton_order(model_.scenario().dimension, state_.x, state_.id);
+  const std::span<const std::size_t> nearest = state_.neighborhood.nearest;
+  if (!(nearest_locality(nearest, order) > nearest_locality(nearest, {}) + kSpatialGain)) return;
+  permute_agents(model_, state_, workspace_, order);
+  if (spatial_from_.empty()) {
+    spatial_from_ = order;
+  } else {  // slot i now holds the slot order[i] was, which held id-order slot spatial_from_[order[i]]
+    std::vector<std::size_t> from(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) from[i] = spatial_from_[order[i]];
+    spatial_from_.swap(from);
+  }
+}
+
+void Simulation::to_id_order() {
+  if (spatial_from_.empty()) return;
+  std::vector<std::size_t> back(spatial_from_.size());
+  for (std::size_t i = 0; i < spatial_from_.size(); ++i) back[spatial_from_[i]] = i;
+  permute_agents(model_, state_, workspace_, back);
+  spatial_from_.clear();
+}
+
+void Simulation::set_spatial_order(bool on) {
+  spatial_ = on;
+  if (!on) to_id_order();
+}
+
 void Simulation::apply_due_events() {
+  if (next_event_ < pending_.size() && pending_[next_event_].t <= state_.t) to_id_order();  // edits see id order
   while (next_event_ < pending_.size() && pending_[next_event_].t <= state_.t) {
     const Event& ev = pending_[next_event_];
     before_edit();
@@ -120,6 +154,7 @@ void Simulation::settle() {
   apply_due_events();
   if (events_due_after_arrival()) state_.stop_reason.clear();  // every agent waits for the next event
   if (nominal_source_ && nominal_step_ != state_.steps) {
+    to_id_order();
     nominal_step_ = state_.steps;
     std::vector<double> nominal(state_.x.size(), 0.0);
     nominal_source_(state_, nominal);
@@ -129,6 +164,7 @@ void Simulation::settle() {
 }
 
 void Simulation::set_nominal(std::span<const double> nominal) {
+  to_id_order();  // the caller's rows are in id order
   if (nominal.size() != state_.x.size())
     throw InputError("set_nominal", "nominal", "expected " + std::to_string(state_.x.size()) + " numbers (N x dimension), got " +
                                                    std::to_string(nominal.size()));
@@ -144,9 +180,13 @@ bool Simulation::step() {
   settle();
   // the state is left: its frame, with every edit made at it
   if (recorder_ && record_every_ > 0 && last_recorded_ != state_.steps && state_.steps % record_every_ == 0) {
+    to_id_order();
     recorder_->record(frame());
     last_recorded_ = state_.steps;
   }
+  // at most one sort per kSpatialResortSteps: a frame recorded in between puts the slots back
+  // in id order, and they stay so until the next sort is due
+  if (spatial_ && !state_.stopped() && state_.steps - sorted_at_ >= kSpatialResortSteps) sort_spatially();
   return ftnav::step(model_, state_, workspace_);
 }
 
@@ -158,13 +198,16 @@ void Simulation::set_recorder(Recorder* recorder, std::int64_t every) {
 
 void Simulation::finish_recording() {
   settle();
+  if (!spatial_) to_id_order();
   if (recorder_ && record_every_ > 0 && last_recorded_ != state_.steps) {
+    to_id_order();
     recorder_->record(frame());
     last_recorded_ = state_.steps;
   }
 }
 
 std::uint64_t Simulation::add_agent(const AgentSpec& agent) {
+  to_id_order();  // edits name slots by id (slot_of)
   apply_due_events();
   before_edit();
   const std::uint64_t id = ftnav::add_agent(model_, state_, workspace_, agent);
@@ -181,6 +224,7 @@ std::uint64_t Simulation::add_agent(const AgentSpec& agent) {
 }
 
 void Simulation::remove_agent(std::uint64_t id) {
+  to_id_order();  // edits name slots by id (slot_of)
   apply_due_events();
   before_edit();
   ftnav::remove_agent(model_, state_, workspace_, id);
@@ -192,6 +236,7 @@ void Simulation::remove_agent(std::uint64_t id) {
 }
 
 void Simulation::set_goal(std::uint64_t id, std::span<const double> goal, std::span<const double> waypoints) {
+  to_id_order();  // edits name slots by id (slot_of)
   apply_due_events();
   before_edit();
   ftnav::set_goal(model_, state_, workspace_, id, goal, waypoints);
@@ -205,6 +250,7 @@ void Simulation::set_goal(std::uint64_t id, std::span<const double> goal, std::s
 }
 
 void Simulation::set_max_speed(std::uint64_t id, double max_speed) {
+  to_id_order();  // edits name slots by id (slot_of)
   apply_due_events();
   before_edit();
   ftnav::set_max_speed(model_, state_, workspace_, id, max_speed);
@@ -218,6 +264,11 @@ void Simulation::set_max_speed(std::uint64_t id, double max_speed) {
 
 Scenario Simulation::recorded_scenario() const {
   Scenario s = initial_ ? *initial_ : model_.scenario();
+  if (!initial_ && !spatial_from_.empty()) {  // the agents as given, in id order
+    std::vector<std::size_t> back(spatial_from_.size());
+    for (std::size_t i = 0; i < spatial_from_.size(); ++i) back[spatial_from_[i]] = i;
+    permute_scenario(s, back);
+  }
   s.events = log_;
   s.events.insert(s.events.end(), pending_.begin() + static_cast<long>(next_event_), pending_.end());
   return s;
@@ -231,13 +282,17 @@ void Simulation::run(Recorder* recorder, std::int64_t record_every,
   // the flag is read before every step, the first included: a signal that came while the run
   // directory was being set up stops the run before it takes a step
   auto interrupted = [&] { return interrupt_flag_ && interrupt_flag_->load(std::memory_order_relaxed); };
+  const bool spatial = spatial_;
+  if (model_.scenario().N() >= kSpatialOrderMin) spatial_ = true;
   for (;;) {
     if (interrupted() && !state_.stopped()) stop(state_, "interrupted");
     if (!step()) break;
     if (progress) progress(*this);
     state_.wall_seconds = elapsed();
   }
+  spatial_ = spatial;
   finish_recording();
+  if (!spatial_) to_id_order();
   if (recorder) recorder_ = nullptr;  // it was lent for this run
   state_.wall_seconds = elapsed();
 }

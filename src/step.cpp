@@ -6,6 +6,7 @@
 
 #include "ftnav/barrier.hpp"
 #include "ftnav/vec.hpp"
+#include "agent_key.hpp"
 #include "parallel.hpp"
 #include "step_stages.hpp"
 #include "world_io.hpp"
@@ -100,11 +101,11 @@ double step_lengths(const Scenario& s, const State& st, Workspace::Impl& ws, dou
 }
 
 // Whether agent i counts its pair with j within the step: the one that moved farther (ties: the
-// lower index); a static agent never moves, so i counts it.
-bool owns(const Workspace::Impl& ws, std::size_t n, std::size_t i, std::size_t j) {
+// lower id); a static agent never moves, so i counts it.
+bool owns(const State& st, const Workspace::Impl& ws, std::size_t n, std::size_t i, std::size_t j) {
   if (j >= n) return true;
   const double L_i = ws.step_length[i], L_j = ws.step_length[j];
-  return L_i > L_j || (L_i == L_j && i < j);
+  return L_i > L_j || (L_i == L_j && st.id[i] < st.id[j]);
 }
 
 // The pairs of a fast agent i (L_i > tau) within the step, without searching a disk of its
@@ -201,13 +202,13 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
           // the pair (i, j) at x_{k+1} and, after a step that was not certified, within it
           auto pair = [&](std::size_t j, double d2) {
             const double sd = s.safety_distance(i, j), contact = s.radius_of(i) + s.radius_of(j);
-            if (d2 < sd * sd) {  // too close at x_{k+1}: each kinetic pair once, from the lower index
-              if (j < n && j < i) return;
+            if (d2 < sd * sd) {  // too close at x_{k+1}: each kinetic pair once, from the lower id
+              if (j < n && st.id[j] < st.id[i]) return;
               ++part.below_safety;
               if (d2 < contact * contact) ++part.in_contact;
               return;
             }
-            if (ws.within_step && owns(ws, n, i, j)) count_within_step(s, st, ws, i, j, sd, contact, part);
+            if (ws.within_step && owns(st, ws, n, i, j)) count_within_step(s, st, ws, i, j, sd, contact, part);
           };
           // a pair that came within its safety distance during the step is within it + L_i + L_j
           // at its end, so within reach + 2 L_i of the one that moved farther, which counts it
@@ -247,16 +248,21 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
 
 }  // namespace
 
-std::string at_time(std::size_t i, double t) {
+std::string at_time(std::uint64_t id, double t) {
   std::ostringstream o;
-  o << "agent " << i << " at t = " << t << " s";
+  o << "agent " << id << " at t = " << t << " s";
   return o.str();
 }
 
-void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x) {
-  if (built) return grid.update(x);
-  grid.build(s.dimension, x, s.static_position);
-  built = true;
+void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x,
+                  std::span<const std::uint64_t> id) {
+  if (built) {
+    grid.update(x);
+  } else {
+    grid.build(s.dimension, x, s.static_position);
+    built = true;
+  }
+  grid.set_keys(id);
 }
 
 // in the grid's cell order, which keeps the cells searched in cache
@@ -283,7 +289,7 @@ namespace {
 void sense(const Model& model, State& st, Workspace::Impl& ws) {
   const Scenario& s = model.scenario();
   // stage: neighbours (kinetic agents first, then static, in one grid)
-  index_agents(ws.grid, ws.grid_built, s, st.x);
+  index_agents(ws.grid, ws.grid_built, s, st.x, st.id);
   ws.indexed = &st;
   ws.indexed_step = st.steps;
   find_nearest(ws.grid, st.neighborhood);
@@ -316,20 +322,22 @@ void decide(const Model& model, State& st, Workspace::Impl& ws) {
         // ||v_i||^2 finite: no component is NaN or infinite, and the norm does not overflow
         // (finite components of 1e200 m/s would give an infinite step length, which the goal
         // cap turns into no step at all: a run frozen without a word)
-        for (std::size_t i = begin; i < end && part.first > i; ++i) {
+        for (std::size_t i = begin; i < end; ++i) {
           double v2 = 0.0;
           for (std::size_t k = 0; k < dim; ++k) v2 += st.velocity[i * dim + k] * st.velocity[i * dim + k];
-          if (!std::isfinite(v2)) part.first = i;
+          if (!std::isfinite(v2)) part.offer(i, st.id);
         }
       },
-      [](FirstTally& acc, const FirstTally& part) { acc.first = std::min(acc.first, part.first); },
+      [&](FirstTally& acc, const FirstTally& part) {
+        if (part.first < n) acc.offer(part.first, st.id);
+      },
       ws.first_partials);
   if (bad.first < n) {
     bool components_finite = true;
     for (std::size_t k = 0; k < dim; ++k) components_finite &= std::isfinite(st.velocity[bad.first * dim + k]);
     st.stop_detail = (components_finite ? "velocity too large to compute (its norm overflows) of "
                                         : "non-finite velocity of ") +
-                     at_time(bad.first, st.t);
+                     at_time(st.id[bad.first], st.t);
     return stop(st, "diverged");
   }
   if (st.steps >= model.max_steps() || st.t >= s.params.t_end - 1e-9 * s.params.dt) return stop(st, "t_end");
@@ -420,7 +428,7 @@ bool take_step(const Model& model, State& st, Workspace& workspace) {
   const Params& p = s.params;
   // the grid must index this state (a workspace that served another one re-indexes)
   if (ws.indexed != &st || ws.indexed_step != st.steps) {
-    index_agents(ws.grid, ws.grid_built, s, st.x);
+    index_agents(ws.grid, ws.grid_built, s, st.x, st.id);
     ws.indexed = &st;
     ws.indexed_step = st.steps;
   }
@@ -431,19 +439,20 @@ bool take_step(const Model& model, State& st, Workspace& workspace) {
     if (!propose(model, st, ws, h)) return false;  // diverged: stopped, state unchanged
     PairViolation bad;
     if (!model.certified() ||
-        (!find_step_violation(s, ws.grid, st.x, ws.x_new, bad, ws.step_check, st.neighborhood.distance) &&
-         !find_obstacle_violation(s, model.obstacles(), st.x, ws.x_new, bad, ws.step_check)))
+        (!find_step_violation(s, ws.grid, st.x, ws.x_new, bad, ws.step_check, st.neighborhood.distance, st.id) &&
+         !find_obstacle_violation(s, model.obstacles(), st.x, ws.x_new, bad, ws.step_check, st.id)))
       break;
     ++st.counters.rejected_steps;
     h *= 0.5;
     if (h < p.dt * kMinStepFraction) {
       std::ostringstream o;
       if (bad.obstacle)
-        o << "no step down to " << h << " s keeps agent " << bad.i << " clear of "
+        o << "no step down to " << h << " s keeps agent " << st.id[bad.i] << " clear of "
           << obstacle_name(s, model.obstacles().part_obstacle(static_cast<std::uint32_t>(bad.j))) << " at t = " << st.t
           << " s (closest " << bad.distance << " m)";
       else
-        o << "no step down to " << h << " s keeps agents " << bad.i << " and " << bad.j
+        o << "no step down to " << h << " s keeps agents " << st.id[bad.i] << " and "
+          << (bad.j < s.N() ? st.id[bad.j] : bad.j)
           << " at least d_c apart at t = " << st.t << " s (closest " << bad.distance << " m)";
       st.stop_detail = o.str();
       stop(st, "uncertifiable step");
@@ -531,11 +540,11 @@ Summary summarize(const Model& model, const State& st) {
       st.wall_seconds > 0.0 ? static_cast<double>(s.agents) * static_cast<double>(s.steps) / st.wall_seconds : 0.0;
   s.per_agent.reserve(sc.N() + st.removed.size());
   for (std::size_t i = 0; i < sc.N(); ++i) s.per_agent.push_back(outcome_of(sc, st, i));
-  if (!st.removed.empty()) {
-    s.per_agent.insert(s.per_agent.end(), st.removed.begin(), st.removed.end());
-    std::sort(s.per_agent.begin(), s.per_agent.end(),
-              [](const AgentOutcome& a, const AgentOutcome& b) { return a.id < b.id; });
-  }
+  // by id: the removed ones among them, and slots in any order (src/renumber.hpp)
+  s.per_agent.insert(s.per_agent.end(), st.removed.begin(), st.removed.end());
+  auto by_id = [](const AgentOutcome& a, const AgentOutcome& b) { return a.id < b.id; };
+  if (!std::is_sorted(s.per_agent.begin(), s.per_agent.end(), by_id))
+    std::sort(s.per_agent.begin(), s.per_agent.end(), by_id);
   s.agents_changed = st.agents_changed;
   s.arrival_over_bound = arrival_over_bound(s.per_agent);
   return s;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "agent_key.hpp"
 #include "parallel.hpp"
 
 namespace ftnav {
@@ -21,32 +22,35 @@ double closest_approach(const double* p, const double* w, int dim) {
 }
 
 bool find_obstacle_violation(const Scenario& s, const ObstacleMap& map, std::span<const double> x,
-                             std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch) {
+                             std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
+                             std::span<const std::uint64_t> id) {
   if (map.empty()) return false;
   const std::size_t dim = static_cast<std::size_t>(s.dimension);
   using First = StepCheckScratch::First;
   const First first = reduce_blocks(
       s.N(), First{},
       [&](std::size_t begin, std::size_t end, First& part) {
-        for (std::size_t i = begin; i < end && !part.found; ++i) {
+        for (std::size_t i = begin; i < end; ++i) {
+          if (part.found && agent_before(id, part.hit.i, i)) continue;  // the lowest id wins
           const double *a = &x[i * dim], *b = &x_new[i * dim];
           bool moved = false;
           for (std::size_t k = 0; k < dim; ++k) moved = moved || a[k] != b[k];
           if (!moved) continue;
           const double clearance = s.obstacle_clearance(i);
+          bool mine = false;  // i's first part (the map's order)
           map.for_each_part_near_motion(a, b, clearance, [&](std::uint32_t p) {
-            if (part.found) return;
+            if (mine) return;
             const double closest = map.closest_on_motion(p, a, b);
             if (closest >= clearance) return;
             // already closer at the start: it may only move away
             if (closest < std::min(clearance, map.contact(p, a).distance) * (1.0 - 1e-12) ||
                 closest < 0.0)
-              part = {true, {i, p, closest, true}};
+              part = {true, {i, p, closest, true}}, mine = true;
           });
         }
       },
-      [](First& acc, const First& part) {
-        if (part.found && (!acc.found || part.hit.i < acc.hit.i)) acc = part;
+      [&](First& acc, const First& part) {
+        if (part.found && (!acc.found || agent_before(id, part.hit.i, acc.hit.i))) acc = part;
       },
       scratch.first_partials);
   if (first.found) out = first.hit;
@@ -63,7 +67,7 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
 // the grid's order, its slot-ordered copies and the lengths; apart, they would pass them all.
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
-                         std::span<const double> nearest_distance) {
+                         std::span<const double> nearest_distance, std::span<const std::uint64_t> id) {
   const int dim = s.dimension;
   const std::size_t n = s.N();
   const double d_c = s.params.d_c, r = s.params.r;
@@ -93,8 +97,8 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
       },
       [](double& acc, double part) { acc = std::max(acc, part); }, scratch.longest_partials);
 
-  // stage: for each moving agent i, the first partner j (in the grid's order) that comes too
-  // close; the answer is the one of the lowest i, as a serial search in index order finds it
+  // stage: for each moving agent i, its partner j of the lowest id among those that come too
+  // close; the answer is the one of the lowest i (by id, agent_key.hpp)
   // an agent whose nearest is farther than its largest safety distance + len_i + longest (with
   // a relative margin for the rounding of the lengths) has no partner to search
   const bool filter = nearest_distance.size() == n;
@@ -107,9 +111,11 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
     bool found = false;
     const double* xi = &at[q * dim];
     grid.for_each_within_slot(xi, reach(i) + len[q] + longest, [&](std::size_t j, double d2, std::size_t t) {
-      if (found || j == i) return;
+      if (j == i || (found && !agent_before(id, j, hit.j))) return;
       const bool kinetic = j < n;
-      if (kinetic && len[t] > 0.0 && j < i) return;  // a pair of moving agents is checked once
+      // a pair of moving agents is checked once (from either side: the test is symmetric, every
+      // difference negated exactly), the reported one from the lower id
+      if (kinetic && len[t] > 0.0 && agent_before(id, j, i)) return;
       double p[3] = {0, 0, 0}, w[3] = {0, 0, 0};
       const double* xj = kinetic ? &at[t * dim] : &fixed_at[t * dim];
       for (int k = 0; k < dim; ++k) {
@@ -134,13 +140,13 @@ bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<c
       [&](std::size_t begin, std::size_t end, First& part) {
         for (std::size_t q = begin; q < end; ++q) {
           const std::size_t i = order[q];
-          if (len[q] == 0.0 || (part.found && part.hit.i < i) || isolated(i, q)) continue;
+          if (len[q] == 0.0 || (part.found && agent_before(id, part.hit.i, i)) || isolated(i, q)) continue;
           PairViolation hit;
           if (first_partner(i, q, hit)) part = {true, hit};
         }
       },
-      [](First& acc, const First& part) {
-        if (part.found && (!acc.found || part.hit.i < acc.hit.i)) acc = part;
+      [&](First& acc, const First& part) {
+        if (part.found && (!acc.found || agent_before(id, part.hit.i, acc.hit.i))) acc = part;
       },
       scratch.first_partials);
   if (first.found) out = first.hit;

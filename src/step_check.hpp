@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <span>
 #include <vector>
@@ -48,15 +49,19 @@ struct StepCheckScratch {
 /// agent at x [m]: an agent i with nearest_distance_i - len_i - max_j len_j above its largest
 /// safety distance cannot come too close to anyone (triangle inequality) and is not searched.
 /// The answer is the same. A scratch serves one scenario (it keeps its largest radius).
+/// `id` (optional, N entries: State::id) orders the agents for the answer (the violation of the
+/// lowest id, its partner of the lowest id), so that it does not depend on how the agents are
+/// numbered (src/agent_key.hpp); without it, their indices do.
 bool find_step_violation(const Scenario& s, const UniformGrid& grid, std::span<const double> x,
                          std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
-                         std::span<const double> nearest_distance = {});
+                         std::span<const double> nearest_distance = {}, std::span<const std::uint64_t> id = {});
 
 /// The first kinetic agent (lowest i) that, moving in a straight line from x to x_new, comes
 /// closer to an obstacle part than its obstacle clearance at some instant of the step (or, if
 /// already closer at its start, gets closer still); exact per part
-/// (ObstacleMap::closest_on_motion). False if none, or no obstacles.
+/// (ObstacleMap::closest_on_motion). False if none, or no obstacles. `id` as above.
 bool find_obstacle_violation(const Scenario& s, const ObstacleMap& map, std::span<const double> x,
-                             std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch);
+                             std::span<const double> x_new, PairViolation& out, StepCheckScratch& scratch,
+                             std::span<const std::uint64_t> id = {});
 
 }  // namespace ftnav

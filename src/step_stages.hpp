@@ -19,8 +19,12 @@ namespace ftnav {
 
 // What one block of agents contributes to each of the step's reductions (parallel.hpp
 // reduce_blocks), one struct per reduction.
-struct FirstTally {                  ///< the lowest agent found (a non-finite value, divergence)
+struct FirstTally {                  ///< the agent of the lowest id found (a non-finite value, divergence)
   std::size_t first = std::numeric_limits<std::size_t>::max();
+  /// keeps agent i if it comes before the one kept (by id: the same for any numbering of slots)
+  void offer(std::size_t i, std::span<const std::uint64_t> id) {
+    if (first == std::numeric_limits<std::size_t>::max() || id[i] < id[first]) first = i;
+  }
 };
 struct PairTally {                   ///< the metrics stage's distances
   double min_distance = std::numeric_limits<double>::infinity();   ///< [m]
@@ -62,8 +66,9 @@ struct Workspace::Impl {
 };
 
 /// The grid of the agents at x: the static agents' layer is sorted at the first call (they
-/// never move), the kinetic one at every call.
-void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x);
+/// never move), the kinetic one at every call; ties of distance to the lowest id (State::id).
+void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x,
+                  std::span<const std::uint64_t> id);
 
 /// The nearest agent of every kinetic agent, from a grid of all agents (exact; the nearest
 /// found before bounds the search).
@@ -87,7 +92,7 @@ bool propose(const Model& model, State& state, Workspace::Impl& ws, double h);
 /// Commits the proposed step of length h.
 void commit(const Model& model, State& state, Workspace::Impl& ws, double h);
 
-/// "agent i at t = T s", for messages.
-std::string at_time(std::size_t i, double t);
+/// "agent ID at t = T s", for messages: the agent's id (State::id), not its slot.
+std::string at_time(std::uint64_t id, double t);
 
 }  // namespace ftnav

@@ -59,6 +59,7 @@ struct BenchArgs {
   long steps = 20, warmup = 3, repeats = 3;
   std::vector<std::string> settings;  // --set KEY=VALUE, as `ftnav run` takes them
   std::string out;
+  std::string spatial_order = "auto";  // "auto" (as ftnav run: N >= Simulation::kSpatialOrderMin), "on", "off"
   bool quiet = false;
 };
 
@@ -162,6 +163,8 @@ Result run_case(const BenchArgs& a, const std::string& family, int dim, long n, 
   const long placed = add_obstacle_edges(scenario, edges);
   Simulation sim(Model(std::move(scenario), controller, "command line"));
   sim.set_threads(threads);
+  sim.set_spatial_order(a.spatial_order == "on" ||
+                        (a.spatial_order == "auto" && static_cast<std::size_t>(n) >= Simulation::kSpatialOrderMin));
   Result r{family + "-N", dim, n, controller, threads, seed, 0, 0, 0, 0, 0, 0, ""};
   r.edges = placed;
   for (long k = 0; k < a.warmup && sim.step(); ++k) {
@@ -295,6 +298,11 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--steps", a->steps, "timed steps per repeat")->default_val(20);
   cmd->add_option("--warmup", a->warmup, "untimed steps before the first repeat")->default_val(3);
   cmd->add_option("--repeats", a->repeats, "repeats; the median is reported")->default_val(3);
+  cmd->add_option("--spatial-order", a->spatial_order,
+                  "agents kept in spatial order while stepping (Simulation::set_spatial_order): auto (as ftnav "
+                  "run: from 20000 agents), on, off")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->default_str("auto");
   cmd->add_option("--out", a->out, "also write the results as CSV to this file")->check(kNonEmptyPath);
   cmd->add_flag("--quiet", a->quiet, "no table on stdout");
   cmd->callback([a] { bench(*a); });

@@ -39,7 +39,7 @@ class Model {
   const ObstacleMap& obstacles() const { return *obstacles_; }
 
  private:
-  friend struct ModelEdit;  // src/edit.cpp: the agents change between steps (edit.hpp)
+  friend struct ModelEdit;  // src/model_edit.hpp: edits between steps (edit.hpp), renumbering
   /// After the agents changed: the controller made again (its options as before) and what is
   /// derived from the agents found again.
   void agents_changed();

@@ -25,7 +25,8 @@ struct Frame {
   std::span<const double> x;     ///< (N x dim) positions [m]
   std::span<const double> v;     ///< (N x dim) velocity applied from x [m/s]
   std::span<const double> B;     ///< (N) barrier B_i, empty if the controller has none
-  std::span<const std::uint64_t> id;  ///< (N) the agents' stable ids (edit.hpp), ascending
+  std::span<const std::uint64_t> id;  ///< (N) the agents' stable ids (edit.hpp), ascending (but in
+                                      ///< Simulation::frame() under set_spatial_order(true))
   double min_distance_now;       ///< min over kinetic-kinetic and kinetic-static pairs at x [m]
 };
 
@@ -95,9 +96,26 @@ class Simulation {
 
   /// Steps until the run stops. Calls recorder (if any; else the one set) at step 0, every
   /// record_every steps (0: never) and at the final state; calls progress (if any) after
-  /// every step.
+  /// every step. With N >= kSpatialOrderMin agents it keeps them in spatial order while it runs
+  /// (set_spatial_order): progress then sees the state's and the scenario's per-agent arrays
+  /// in that order (State::id names each slot's agent; the counters and times are the same);
+  /// every recorded frame and the state it leaves are in id order.
   void run(Recorder* recorder = nullptr, std::int64_t record_every = 1,
            const std::function<void(const Simulation&)>& progress = {});
+  /// While on, step() keeps the agents' slots (every per-agent array of the state, the model's
+  /// scenario and the controller's memory) along a Morton curve of their positions, sorted
+  /// again every kSpatialResortSteps steps where that keeps more nearest agents in nearby
+  /// slots (by kSpatialGain of them), so that neighbours in space are neighbours in memory: an
+  /// lbf step on random-1000000 costs about 2x less (docs/performance.md). The results are the same
+  /// bits (ties and orientations follow the ids, src/agent_key.hpp), but state() and
+  /// scenario() show the slots in that order, State::id naming each slot's agent. Frames,
+  /// edits, nominal velocities and summaries see id order: the slots are put back first. Off
+  /// (the default): slots stay in id order, as after set_spatial_order(false).
+  void set_spatial_order(bool on);
+  bool spatial_order() const { return spatial_; }
+  static constexpr std::size_t kSpatialOrderMin = 20000;   ///< run()'s threshold [agents]
+  static constexpr std::int64_t kSpatialResortSteps = 64;  ///< steps between two sorts
+  static constexpr double kSpatialGain = 0.05;  ///< share of agents a sort must bring nearer their nearest
 
   /// A flag (set from a signal handler, say) that run() polls after every step: once it is
   /// true the run stops with reason "interrupted", records the state reached and returns.
@@ -116,6 +134,9 @@ class Simulation {
  private:
   void apply_due_events();
   void before_edit();
+  // the slots in the grid's cell order (spatial_), or back in id order
+  void sort_spatially();
+  void to_id_order();
   void log(Event e);
   // every agent has arrived, and an event is still to come before t_end: the run waits for it
   bool events_due_after_arrival() const {
@@ -137,6 +158,9 @@ class Simulation {
   Recorder* recorder_ = nullptr;
   std::int64_t record_every_ = 1;
   std::int64_t last_recorded_ = -1;
+  bool spatial_ = false;               ///< set_spatial_order
+  std::vector<std::size_t> spatial_from_;  ///< while sorted: slot i holds id-order slot spatial_from_[i]; else empty
+  std::int64_t sorted_at_ = -kSpatialResortSteps;  ///< the step of the last sort
 };
 
 }  // namespace ftnav

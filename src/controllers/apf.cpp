@@ -30,6 +30,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agent_key.hpp"
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/vec.hpp"
@@ -93,14 +94,15 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
       const double pull = u.norm(), pull_cap = dist / p.dt;
       if (pull > pull_cap) u *= pull_cap / pull;
 
-      // repulsion from every agent with clearance below rho0, summed in index order
+      // repulsion from every agent with clearance below rho0, summed in id order (src/agent_key.hpp)
       neighbours_.clear();
       // (the pair's clearance: its distance less its safety distance, d_c for radius r)
       const double excess_i = s.radius_of(i) - p.r;
       in.grid.for_each_within(x_i.data(), p.d_c + excess_i + excess_ + o_.rho0, [&](std::size_t j, double) {
         if (j != i) neighbours_.push_back(j);
       });
-      std::sort(neighbours_.begin(), neighbours_.end());
+      std::sort(neighbours_.begin(), neighbours_.end(),
+                [&](std::size_t a, std::size_t b) { return agent_before(in.state.id, a, b); });
       for (const std::size_t j : neighbours_) {
         const Vec<D> dx = x_i - row<D>(agent_position(s, in.state, j), 0);
         const double d = dx.norm();

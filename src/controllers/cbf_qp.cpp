@@ -60,7 +60,7 @@
 // equilibria are unstable to such perturbations): phi is drawn anew at each detection,
 // uniform in [detour_angle - detour_spread, detour_angle + detour_spread] within (0, 180)
 // degrees, default (0, 180): any direction on the left. Deterministic: from the scenario's
-// seed, the agent's index and its count of detours (splitmix64), so the same for any thread
+// seed, the agent's id and its count of detours (splitmix64), so the same for any thread
 // count. Why random: a jammed ring of N agents (neighbours at h = 0) admits only velocities
 // within 180/N degrees of outward and is symmetric under rotation by 360/N degrees; one fixed
 // angle moves every agent alike, so the ring only turns or breathes and stays a ring
@@ -89,6 +89,7 @@
 #include <numbers>
 #include <vector>
 
+#include "agent_key.hpp"
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "solvers/rotation.hpp"
@@ -262,7 +263,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         u_nom = u_nom.norm() * (std::cos(a) * dir + std::sin(a) * left_of<D>(dir));
       }
 
-      // one row per neighbour within sensing_radius, in index order (deterministic)
+      // one row per neighbour within sensing_radius, in id order (deterministic, src/agent_key.hpp)
       neighbours_.clear();
       const double excess_i = s.radius_of(i) - p.r;  // the radius grows with the agents' radii
       in.grid.for_each_within(x_i.data(), o_.sensing_radius + excess_i + excess_, [&](std::size_t j, double d2) {
@@ -272,7 +273,8 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         }
         if (j != i) neighbours_.push_back(j);
       });
-      std::sort(neighbours_.begin(), neighbours_.end());
+      std::sort(neighbours_.begin(), neighbours_.end(),
+                [&](std::size_t a, std::size_t b) { return agent_before(in.state.id, a, b); });
       // and one per obstacle part within the sensing radius (a static point of radius 0), in
       // part order
       sc.contacts.clear();
@@ -378,7 +380,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
         // this detour's angle: uniform in [angle - spread, angle + spread] within (0, 180) deg
         const double lo = std::max(o_.detour_angle - o_.detour_spread, 0.0);
         const double hi = std::min(o_.detour_angle + o_.detour_spread, 180.0);
-        m.detour_angle = std::clamp(lo + (hi - lo) * unit_hash(o_.seed, i, m.detours), 1e-9, 180.0 - 1e-9);
+        m.detour_angle = std::clamp(lo + (hi - lo) * unit_hash(o_.seed, in.state.id[i], m.detours), 1e-9, 180.0 - 1e-9);
         ++m.detours;
       }
       m.check_time = t;

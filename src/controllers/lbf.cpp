@@ -36,6 +36,7 @@
 #include <cmath>
 
 #include "solvers/clearance_rows.hpp"
+#include "agent_key.hpp"
 #include "solvers/neighbor_order.hpp"
 #include "solvers/task_levels.hpp"
 #include "solvers/projection.hpp"
@@ -121,7 +122,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       parallel_for(n, [&](std::size_t i) { w.barrier_nearest[i] = barrier_neighbor(s, in.state, in.neighborhood, i).j; });
       nearest = &w.barrier_nearest;
     }
-    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
+    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack, in.state.id);
     // level by level (task_levels.hpp): a level's tasks only read velocities of lower levels,
     // so each level is split over the threads with the same bits as in order
     order_by_level(n, w.tasks, w.level_start, w.level_scratch);
@@ -255,11 +256,13 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       c[count++] = {x_k, Vec<D>((x_i - x_k) / d), d, k};
     });
     if (count < 2) return turn;
-    // nearest first, ties to the lowest index (the grid's order is its own); GCC 12 sees the
+    // nearest first, ties to the lowest id (the grid's order is its own); GCC 12 sees the
     // sort's unrolled insertion step of 16 reach past the 13 (-Warray-bounds, a false positive)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Warray-bounds"
-    std::sort(c + 1, c + count, [](const Contact& x, const Contact& y) { return x.d < y.d || (x.d == y.d && x.k < y.k); });
+    std::sort(c + 1, c + count, [&](const Contact& x, const Contact& y) {
+      return x.d < y.d || (x.d == y.d && agent_before(in.state.id, x.k, y.k));
+    });
 #pragma GCC diagnostic pop
     for (int a = 0; a < count; ++a) {
       const Vec<D> t = a == 0 ? turn : Vec<D>(sense * left_of<D>(c[a].u));
@@ -310,7 +313,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const Vec<D> x_i = row<D>(in.state.x.data(), i);
     // d2: the order, d^2 or (radii of their own) d - r_k; k: the agent, or N + M + q for the
     // q-th obstacle contact kept
-    ClosestFirst<kCrowd> crowd;  // solvers/clearance_rows.hpp
+    ClosestFirst<kCrowd> crowd(in.state.id);  // solvers/clearance_rows.hpp
     // every other agent is at least as far as the nearest: none within the radius (the margin
     // covers the rounding of the two distances)
     if (in.neighborhood.distance[i] <= reach * (1.0 + 1e-9))

@@ -95,7 +95,7 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
       for (std::size_t i = 0; i < n; ++i) w.barrier_nearest[i] = barrier_neighbor(in.scenario, in.state, in.neighborhood, i).j;
       nearest = &w.barrier_nearest;
     }
-    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack);
+    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack, in.state.id);
     for (std::size_t k = 0; k < n * D; ++k) v[k] = 0.0;  // arrived agents
     for (const NeighborTask& t : w.tasks) {
       const BarrierTerms<D> bi = terms<D>(in, t.i, t.j);

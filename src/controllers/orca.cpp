@@ -56,6 +56,7 @@
 
 #include "solvers/orca_lp.hpp"
 #include "solvers/orca_obstacles.hpp"
+#include "agent_key.hpp"
 #include "controller_impl.hpp"
 #include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
@@ -87,9 +88,10 @@ struct OrcaOptions {
 };
 
 struct Candidate {
-  double d2;        ///< squared distance [m^2]
-  std::size_t j;    ///< agent index: kinetic j < N, static j - N
-  bool operator<(const Candidate& o) const { return d2 < o.d2 || (d2 == o.d2 && j < o.j); }
+  double d2;          ///< squared distance [m^2]
+  std::size_t j;      ///< agent index: kinetic j < N, static j - N
+  std::uint64_t key;  ///< the order of ties: agent_key (by id, then static agents by index)
+  bool operator<(const Candidate& o) const { return d2 < o.d2 || (d2 == o.d2 && key < o.key); }
 };
 
 // scratch of one run: a slot per thread, reused across agents and steps
@@ -164,16 +166,16 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       // stage: neighbours. Kinetic: the max_neighbors nearest within neighbor_dist. Static:
       // every one whose disk can be reached within time_horizon_obst at max_speed (RVO2's
       // obstacle range, not counted in max_neighbors, so a dense fence cannot crowd out agents).
-      // Both nearest first, ties to the lowest index.
+      // Both nearest first, ties to the lowest id (src/agent_key.hpp).
       near_.clear();
       statics_.clear();
       in.grid.for_each_within(x_i.data(), query_radius_, [&](std::size_t j, double d2) {
         if (j == i) return;
         if (j < n) {
-          if (o_.max_neighbors > 0 && d2 <= o_.neighbor_dist * o_.neighbor_dist) near_.push_back({d2, j});
+          if (o_.max_neighbors > 0 && d2 <= o_.neighbor_dist * o_.neighbor_dist) near_.push_back({d2, j, agent_key(in.state.id, j)});
         } else {
           const double reach = o_.time_horizon_obst * max_speed + static_combined_radius(s, r_i, j - n);
-          if (d2 <= reach * reach) statics_.push_back({d2, j});
+          if (d2 <= reach * reach) statics_.push_back({d2, j, agent_key(in.state.id, j)});
         }
       });
       if (near_.size() > o_.max_neighbors) {

@@ -10,13 +10,17 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <span>
 
+#include "agent_key.hpp"
 #include "ftnav/vec.hpp"
 
 namespace ftnav {
 
-/// At most K candidates (key, index), kept sorted by key, ties to the lowest index: the
-/// crowd of an agent, closest (least key: d^2 or clearance) first. No allocation.
+/// At most K candidates (key, index), kept sorted by key, ties to the lowest index (with the
+/// agents' ids, State::id: to the lowest id, src/agent_key.hpp): the crowd of an agent,
+/// closest (least key: d^2 or clearance) first. No allocation.
 template <int K>
 struct ClosestFirst {
   struct Near {
@@ -25,9 +29,15 @@ struct ClosestFirst {
   };
   Near best[K];
   int count = 0;
+  std::span<const std::uint64_t> id;  ///< the order of ties, or none (by index)
+
+  ClosestFirst() = default;
+  explicit ClosestFirst(std::span<const std::uint64_t> ids) : id(ids) {}
 
   void offer(const Near& cand) {
-    auto before = [](const Near& x, const Near& y) { return x.key < y.key || (x.key == y.key && x.k < y.k); };
+    auto before = [this](const Near& x, const Near& y) {
+      return x.key < y.key || (x.key == y.key && agent_before(id, x.k, y.k));
+    };
     if (count == K && !before(cand, best[count - 1])) return;
     int pos = count < K ? count++ : count - 1;
     while (pos > 0 && before(cand, best[pos - 1])) {

@@ -1,10 +1,13 @@
 #include "solvers/neighbor_order.hpp"
 
+#include "agent_key.hpp"
+
 namespace ftnav {
 
 void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
                     const std::vector<std::uint8_t>& arrived, std::vector<NeighborTask>& tasks,
-                    std::vector<std::uint8_t>& state, std::vector<std::uint32_t>& stack) {
+                    std::vector<std::uint8_t>& state, std::vector<std::uint32_t>& stack,
+                    std::span<const std::uint64_t> id) {
   enum : std::uint8_t { kTodo = 0, kOnStack = 1, kDone = 2 };
   tasks.clear();
   if (stack.capacity() < n) stack.reserve(n);  // a chain is at most n long: no allocation later
@@ -18,7 +21,8 @@ void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
       tasks.push_back({NeighborTask::kAlone, i, j});
       state[i] = kDone;
     } else if (nearest[j] == i) {
-      const std::size_t a = std::min(i, j), b = std::max(i, j);
+      const bool i_first = agent_before(id, i, j);
+      const std::size_t a = i_first ? i : j, b = i_first ? j : i;
       tasks.push_back({NeighborTask::kPair, a, b});
       state[a] = state[b] = kDone;
     }

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 namespace ftnav {
@@ -23,16 +24,19 @@ struct NeighborTask {
   // 16 bytes, two of them per agent in lbf's scratch (tasks, and their copy by level): j may be
   // any index, even a sentinel (BarrierNeighbor::kObstacle), i is a kinetic agent (N < 2^32,
   // as edit.cpp's add_agent keeps it)
-  std::size_t j = 0;  ///< the nearest agent (any index); for kPair, i < j
+  std::size_t j = 0;  ///< the nearest agent (any index); for kPair, the higher id
   std::uint32_t i = 0;
   Kind kind = kAlone;
 };
 
 /// Tasks for every kinetic agent that has not arrived, each agent in exactly one task, every
 /// follower after the task that computes its nearest. nearest[i] indexes all agents (kinetic
-/// < n <= static). `scratch` is reused storage (no allocation after the first call).
+/// < n <= static). `scratch` is reused storage (no allocation after the first call). A pair
+/// is oriented by `id` (State::id, optional): kPair's i is the agent of the lower id, so that
+/// the joint solve does not depend on how the agents are numbered; without it, by index.
 void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
                     const std::vector<std::uint8_t>& arrived, std::vector<NeighborTask>& tasks,
-                    std::vector<std::uint8_t>& scratch, std::vector<std::uint32_t>& stack);
+                    std::vector<std::uint8_t>& scratch, std::vector<std::uint32_t>& stack,
+                    std::span<const std::uint64_t> id = {});
 
 }  // namespace ftnav
