@@ -13,6 +13,22 @@ endif()
 # use, so it is compiled once for both. Alone (scripts/fuzz.sh's own build/fuzz), only the
 # sources each target runs are compiled into it: a rebuild after a change elsewhere in the
 # library is then a few files.
+
+# The sources each target runs: compiled into it alone, and given coverage counters in the asan
+# preset by fuzz/coverage-allowlist.txt, which must list every one of them (checked here).
+set(FTNAV_READER_SOURCES scenario_io.cpp scenario_write.cpp error.cpp fence.cpp generators.cpp
+                         neighbors.cpp world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp
+                         events_io.cpp memory.cpp)
+set(FTNAV_SET_SOURCES resolve.cpp)
+set(FTNAV_VERIFY_SOURCES verify.cpp verify_world.cpp run_dir.cpp sha256.cpp temp_files.cpp output.cpp)
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/coverage-allowlist.txt FTNAV_COVERED REGEX "^src:")
+foreach(source IN LISTS FTNAV_READER_SOURCES FTNAV_SET_SOURCES FTNAV_VERIFY_SOURCES)
+  if(NOT "src:*/src/${source}" IN_LIST FTNAV_COVERED)
+    message(FATAL_ERROR "fuzz/coverage-allowlist.txt: no line src:*/src/${source}, a source the fuzz "
+                        "targets run (fuzz/CMakeLists.txt): its code would get no coverage counters")
+  endif()
+endforeach()
+
 if(FTNAV_BUILD_TESTS)
   add_library(ftnav_fuzz_reader INTERFACE)
   target_link_libraries(ftnav_fuzz_reader INTERFACE ftnav_core)
@@ -20,11 +36,6 @@ if(FTNAV_BUILD_TESTS)
   set(FTNAV_SET_SOURCES)
   set(FTNAV_VERIFY_SOURCES)
 else()
-  set(FTNAV_READER_SOURCES scenario_io.cpp scenario_write.cpp error.cpp fence.cpp generators.cpp
-                           neighbors.cpp world_io.cpp routing.cpp obstacle_map.cpp obstacle_grid.cpp
-                           events_io.cpp memory.cpp)
-  set(FTNAV_SET_SOURCES resolve.cpp)
-  set(FTNAV_VERIFY_SOURCES verify.cpp verify_world.cpp run_dir.cpp sha256.cpp temp_files.cpp output.cpp)
   list(TRANSFORM FTNAV_READER_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
   list(TRANSFORM FTNAV_SET_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
   list(TRANSFORM FTNAV_VERIFY_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
