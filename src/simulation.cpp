@@ -282,7 +282,16 @@ void Simulation::run(Recorder* recorder, std::int64_t record_every,
   // the flag is read before every step, the first included: a signal that came while the run
   // directory was being set up stops the run before it takes a step
   auto interrupted = [&] { return interrupt_flag_ && interrupt_flag_->load(std::memory_order_relaxed); };
-  const bool spatial = spatial_;
+  // spatial order for this run only; the caller's setting (and, with it off, id order) back on
+  // any way out, an exception from a recorder or the progress callback included
+  struct Restore {
+    Simulation& sim;
+    bool spatial;
+    ~Restore() {
+      sim.spatial_ = spatial;
+      if (!spatial) sim.to_id_order();
+    }
+  } restore{*this, spatial_};
   if (model_.scenario().N() >= kSpatialOrderMin) spatial_ = true;
   for (;;) {
     if (interrupted() && !state_.stopped()) stop(state_, "interrupted");
@@ -290,9 +299,8 @@ void Simulation::run(Recorder* recorder, std::int64_t record_every,
     if (progress) progress(*this);
     state_.wall_seconds = elapsed();
   }
-  spatial_ = spatial;
+  spatial_ = restore.spatial;
   finish_recording();
-  if (!spatial_) to_id_order();
   if (recorder) recorder_ = nullptr;  // it was lent for this run
   state_.wall_seconds = elapsed();
 }

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <numeric>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -257,6 +258,23 @@ TEST(SpatialOrder, RunSortsLargeSwarmsAndGivesTheSameResults) {
   EXPECT_EQ(plain.summary().counters, sorted.summary().counters);
   EXPECT_EQ(plain.summary().control, sorted.summary().control);
   EXPECT_EQ(plain.recorded_scenario().start, s.start);
+}
+
+
+// a progress callback that throws while the slots are sorted leaves run() with them in id order
+// and the setting as it was
+TEST(SpatialOrder, RunLeftByAnExceptionPutsTheSlotsBack) {
+  Simulation sim(scenario_for("random-" + std::to_string(Simulation::kSpatialOrderMin), 20, 0.0, 0.0), "lbf");
+  bool reordered = false;
+  EXPECT_THROW(sim.run(nullptr, 0,
+                       [&](const Simulation& s) {
+                         reordered = !std::is_sorted(s.state().id.begin(), s.state().id.end());
+                         if (s.state().steps == 3) throw std::runtime_error("stop");
+                       }),
+               std::runtime_error);
+  EXPECT_TRUE(reordered) << "sorted when the callback threw";
+  EXPECT_FALSE(sim.spatial_order());
+  EXPECT_TRUE(std::is_sorted(sim.state().id.begin(), sim.state().id.end()));
 }
 
 }  // namespace
