@@ -24,7 +24,9 @@ std::uint32_t next_of_same_size(std::uint32_t mask) {
 // factor: Cholesky is backward stable for any positive definite G (the factor is exact for a
 // G + dG with |dG| about R^2 eps), so the bound holds while trace(G^-1) stays below 1e10. (An
 // estimate from a closed-form inverse is no bound: for three nearly equal rows it gave 1e8
-// where the solve was wrong by 1e-2.) Where M passes 1e-2 the exact test alone decides. So the
+// where the solve was wrong by 1e-2.) Where M passes 0.1 (kappa past about 4.5e10, where the
+// error bound, about R^2 kappa eps <= 4e-4, is still under M / 100) the exact test alone
+// decides; a cap of 1e-2 left 72 % of rvo2-circle-1e5's sets to it. So the
 // first set that passes, and the bits of the answer, are the unscreened enumeration's
 // (tests/projection_test.cpp compares them).
 template <int R>
@@ -60,7 +62,7 @@ bool screened_out(const int* rows, int m, const double* gram, const double* res,
   const Col lambda = llt.solve(r);
   const double kappa = R * trace_inv;
   const double margin = std::max(1e-6, 1e4 * std::numeric_limits<double>::epsilon() * kappa);
-  if (!(margin <= 1e-2) || !lambda.allFinite()) return false;
+  if (!(margin <= 1e-1) || !lambda.allFinite()) return false;
   const double big = lambda.cwiseAbs().maxCoeff();
   scale += big;
   if (lambda.minCoeff() < -tol * (1.0 + big) - margin * scale) return true;
