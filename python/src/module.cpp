@@ -3,7 +3,8 @@
 // Arrays are numpy views of the C++ buffers, never copies: read-only, with the owning Python
 // object (Scenario or Simulation) as their base, so the owner lives as long as any view.
 // A Simulation view shows the buffer the simulation holds at the time it is taken; step() and
-// run() may move positions to another buffer, so take the property again after stepping.
+// run() may move positions (run(), from 20,000 agents, every per-agent array) to another
+// buffer, so take the property again after stepping.
 // run() releases the GIL while it steps.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -155,8 +156,16 @@ py::dict option_dict(const ftnav::OptionSpec& o) {
 }
 
 // Steps until the run stops or max_steps more steps were taken (-1: no limit), without the GIL.
-// Returns the number of steps taken. Ctrl-C is honoured every 1024 steps.
+// Returns the number of steps taken. Ctrl-C is honoured every 1024 steps. As Simulation::run,
+// from kSpatialOrderMin agents it keeps the slots in spatial order while it steps, and puts
+// them back in id order before it returns (the caller's setting back on any way out).
 std::int64_t run(Simulation& sim, std::int64_t max_steps) {
+  struct Restore {
+    Simulation& sim;
+    bool spatial;
+    ~Restore() { sim.set_spatial_order(spatial); }
+  } restore{sim, sim.spatial_order()};
+  if (sim.scenario().N() >= Simulation::kSpatialOrderMin) sim.set_spatial_order(true);
   std::int64_t taken = 0;
   while (max_steps < 0 || taken < max_steps) {
     bool more = true;

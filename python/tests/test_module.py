@@ -168,6 +168,20 @@ def test_step_and_run_agree_and_run_matches_the_tool(tmp_path):
     assert b.arrived.all() and b.arrived_count == 4
 
 
+def test_run_of_a_large_swarm_keeps_the_bits_of_step():
+    """run() keeps 20,000 agents in spatial order while it steps (across a resort at step 64):
+    the same positions and ids, back in id order, as step() by step()."""
+    sc = ftnav.load_scenario("random-20000")
+    a, b = ftnav.Simulation(sc, controller="lbf"), ftnav.Simulation(sc, controller="lbf")
+    for _ in range(70):
+        a.step()
+    assert b.run(max_steps=70) == 70
+    np.testing.assert_array_equal(b.ids, np.arange(20000))
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.v, b.v)
+    assert a.summary()["min_distance"] == b.summary()["min_distance"]
+
+
 def test_run_releases_the_gil():
     """While run() steps, this thread sees the step count change: it holds no GIL."""
     sc = ftnav.load_scenario("paper-example-2", settings={"t_end": 1e6})
