@@ -107,6 +107,12 @@ double nearest_locality(std::span<const std::size_t> nearest, std::span<const st
   return counted == 0 ? 1.0 : static_cast<double>(local) / static_cast<double>(counted);
 }
 
+std::vector<std::size_t> inverse_permutation(std::span<const std::size_t> p) {
+  std::vector<std::size_t> slot_of(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) slot_of[p[i]] = i;
+  return slot_of;
+}
+
 void permute_scenario(Scenario& e, std::span<const std::size_t> old_slot) {
   const std::size_t dim = static_cast<std::size_t>(e.dimension);
   for (auto* v : {&e.start, &e.goal}) permute_rows(*v, old_slot, dim);

@@ -17,6 +17,9 @@
 
 namespace ftnav {
 
+/// The inverse of a permutation: slot_of[p[i]] = i (where each agent of `p` is now).
+std::vector<std::size_t> inverse_permutation(std::span<const std::size_t> p);
+
 /// The scenario's per-agent rows alone (starts, goals, radii, limits, waypoints, routes): row i
 /// takes row old_slot[i] (a permutation, unchecked).
 void permute_scenario(Scenario& scenario, std::span<const std::size_t> old_slot);

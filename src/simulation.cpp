@@ -128,9 +128,7 @@ void Simulation::sort_spatially() {
 
 void Simulation::to_id_order() {
   if (spatial_from_.empty()) return;
-  std::vector<std::size_t> back(spatial_from_.size());
-  for (std::size_t i = 0; i < spatial_from_.size(); ++i) back[spatial_from_[i]] = i;
-  permute_agents(model_, state_, workspace_, back);
+  permute_agents(model_, state_, workspace_, inverse_permutation(spatial_from_));
   spatial_from_.clear();
 }
 
@@ -264,11 +262,8 @@ void Simulation::set_max_speed(std::uint64_t id, double max_speed) {
 
 Scenario Simulation::recorded_scenario() const {
   Scenario s = initial_ ? *initial_ : model_.scenario();
-  if (!initial_ && !spatial_from_.empty()) {  // the agents as given, in id order
-    std::vector<std::size_t> back(spatial_from_.size());
-    for (std::size_t i = 0; i < spatial_from_.size(); ++i) back[spatial_from_[i]] = i;
-    permute_scenario(s, back);
-  }
+  if (!initial_ && !spatial_from_.empty())  // the agents as given, in id order
+    permute_scenario(s, inverse_permutation(spatial_from_));
   s.events = log_;
   s.events.insert(s.events.end(), pending_.begin() + static_cast<long>(next_event_), pending_.end());
   return s;

@@ -134,7 +134,7 @@ class Simulation {
  private:
   void apply_due_events();
   void before_edit();
-  // the slots in the grid's cell order (spatial_), or back in id order
+  // the slots along a Morton curve of the positions (spatial_), or back in id order
   void sort_spatially();
   void to_id_order();
   void log(Event e);
