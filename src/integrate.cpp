@@ -135,13 +135,14 @@ bool propose(const Model& model, State& st, Workspace::Impl& ws, double h) {
       n, FirstTally{},
       [&](std::size_t begin, std::size_t end, FirstTally& part) {
         for (std::size_t i = begin; i < end; ++i)
-          if (!propose_agent(s, st, ws, h, rk45, i)) part.offer(i, st.id);
+          if (!propose_agent(s, st, ws, h, rk45, i) && !ws.is_ghost(i)) part.offer(i, st.id);
       },
       [&](FirstTally& acc, const FirstTally& part) {
         if (part.first < n) acc.offer(part.first, st.id);
       },
       ws.first_partials);
   if (bad.first < n) {
+    ws.diverged = bad.first;
     double r2 = 0.0;
     for (std::size_t k = 0; k < dim; ++k) r2 += ws.x_new[bad.first * dim + k] * ws.x_new[bad.first * dim + k];
     st.stop_detail = (std::isfinite(r2) ? "farther than 10 R from the centre: " : "non-finite position: ") +
@@ -170,7 +171,7 @@ void commit(const Model& model, State& st, Workspace::Impl& ws, double h) {
     const bool outside = s.workspace == WorkspaceShape::disk ? r2 > R2 : !s.in_workspace(&ws.x_new[i * dim]);
     if (outside && !st.left[i]) {
       st.left[i] = 1;
-      ++part.left;
+      part.left += !ws.is_ghost(i);  // a ghost's own process counts it
     }
     st.path_length[i] += std::sqrt(len2);
     if (!st.barrier.empty())

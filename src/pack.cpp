@@ -11,71 +11,8 @@ namespace ftnav {
 
 namespace {
 
-struct Writer {
-  std::string out;
-  template <class T>
-  void scalar(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    out.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
-  template <class T>
-    requires std::is_arithmetic_v<T>
-  void operator()(T& v) {
-    scalar(v);
-  }
-  void operator()(std::string& v) {
-    scalar(v.size());
-    out.append(v);
-  }
-  void operator()(std::vector<double>& v) {
-    scalar(v.size());
-    if (!v.empty()) out.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double));
-  }
-  template <class T, class F>
-  void list(std::vector<T>& v, F&& each) {
-    scalar(v.size());
-    for (T& x : v) each(x);
-  }
-};
-
-struct Reader {
-  std::string_view in;
-  void take(void* to, std::size_t bytes) {
-    if (in.size() < bytes) throw IoError("summary message: truncated (" + std::to_string(in.size()) + " bytes left, " +
-                                         std::to_string(bytes) + " needed)");
-    if (bytes == 0) return;  // an empty string's or vector's data() may be null
-    std::memcpy(to, in.data(), bytes);
-    in.remove_prefix(bytes);
-  }
-  template <class T>
-  void scalar(T& v) {
-    take(&v, sizeof v);
-  }
-  std::size_t count(std::size_t element) {
-    std::size_t n = 0;
-    scalar(n);
-    if (element > 0 && n > in.size() / element) throw IoError("summary message: a length of " + std::to_string(n) + " past its end");
-    return n;
-  }
-  template <class T>
-    requires std::is_arithmetic_v<T>
-  void operator()(T& v) {
-    scalar(v);
-  }
-  void operator()(std::string& v) {
-    v.resize(count(1));
-    take(v.data(), v.size());
-  }
-  void operator()(std::vector<double>& v) {
-    v.resize(count(sizeof(double)));
-    take(v.data(), v.size() * sizeof(double));
-  }
-  template <class T, class F>
-  void list(std::vector<T>& v, F&& each) {
-    v.resize(count(1));
-    for (T& x : v) each(x);
-  }
-};
+using Writer = ByteWriter;
+using Reader = ByteReader;
 
 // every field of Summary (summary.hpp), in its order; io is a Writer or a Reader
 template <class IO>
@@ -109,7 +46,7 @@ std::string pack(const Summary& s) {
 }
 
 Summary unpack_summary(std::string_view bytes) {
-  Reader r{bytes};
+  Reader r{bytes, "summary message"};
   Summary s;
   fields(r, s);
   if (!r.in.empty()) throw IoError("summary message: " + std::to_string(r.in.size()) + " bytes past its end");

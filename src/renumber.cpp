@@ -19,7 +19,7 @@ namespace {
 template <class T>
 void permute_rows(std::vector<T>& v, std::span<const std::size_t> old_slot, std::size_t width) {
   if (v.empty()) return;
-  std::vector<T> next(v.size());
+  std::vector<T> next(old_slot.size() * width);
   for (std::size_t i = 0; i < old_slot.size(); ++i)
     for (std::size_t k = 0; k < width; ++k) next[i * width + k] = v[old_slot[i] * width + k];
   v.swap(next);

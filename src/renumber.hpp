@@ -21,7 +21,8 @@ namespace ftnav {
 std::vector<std::size_t> inverse_permutation(std::span<const std::size_t> p);
 
 /// The scenario's per-agent rows alone (starts, goals, radii, limits, waypoints, routes): row i
-/// takes row old_slot[i] (a permutation, unchecked).
+/// takes row old_slot[i] (unchecked: a permutation, or a selection of rows, which keeps only
+/// those).
 void permute_scenario(Scenario& scenario, std::span<const std::size_t> old_slot);
 
 /// Slot i takes the agent that was at slot old_slot[i] (a permutation of 0 .. N-1), in the

@@ -23,6 +23,7 @@ void obstacle_metrics(const Scenario& s, State& st, Workspace::Impl& ws) {
       s.N(), PairTally{},
       [&](std::size_t begin, std::size_t end, PairTally& part) {
         for (std::size_t i = begin; i < end; ++i) {
+          if (ws.is_ghost(i)) continue;  // its own process counts it
           const double d = st.neighborhood.obstacle[i].distance, clearance = s.obstacle_clearance(i);
           part.min_clearance = std::min(part.min_clearance, d - clearance);
           if (d < clearance) ++part.below_safety;
@@ -163,6 +164,7 @@ void update_barriers(const Model& model, State& st, Workspace::Impl& ws) {
         n, std::int64_t{0},
         [&](std::size_t begin, std::size_t end, std::int64_t& part) {
           for (std::size_t i = begin; i < end; ++i) {
+            if (ws.is_ghost(i)) continue;  // its own process evaluates B_i
             const BarrierNeighbor nb = barrier_neighbor(s, st, st.neighborhood, i);
             st.barrier[i] = barrier_value<D>(row<D>(st.x.data(), i), row<D>(st.target.data(), i),
                                              row<D>(nb.position, 0), nb.safety_distance, p.eps);
@@ -172,6 +174,7 @@ void update_barriers(const Model& model, State& st, Workspace::Impl& ws) {
         },
         [](std::int64_t& acc, const std::int64_t& part) { acc += part; }, ws.count_partials);
   });
+  ws.barrier_grew = grew > 0;
   if (grew > 0) ++st.counters.barrier_increases;
 }
 
@@ -188,6 +191,8 @@ void update_metrics(const Model& model, State& st, Workspace::Impl& ws) {
       n, PairTally{},
       [&](std::size_t begin, std::size_t end, PairTally& part) {
         for (std::size_t i = begin; i < end; ++i) {
+          // a ghost's pairs are counted by its own process, and so is each pair once
+          if (ws.is_ghost(i)) continue;
           const double d = st.neighborhood.distance[i];
           const std::size_t nearest = st.neighborhood.nearest[i];
           part.min_distance = std::min(part.min_distance, d);
@@ -283,9 +288,6 @@ void find_nearest_obstacles(const Scenario& s, const ObstacleMap& map, std::span
   });
 }
 
-namespace {
-
-// the stages that read the positions only: neighbours and metrics
 void sense(const Model& model, State& st, Workspace::Impl& ws) {
   const Scenario& s = model.scenario();
   // stage: neighbours (kinetic agents first, then static, in one grid)
@@ -301,46 +303,68 @@ void sense(const Model& model, State& st, Workspace::Impl& ws) {
   ws.within_step = false;
 }
 
-// the stages that decide: control, from the neighbours sense() found, and the stop checks
-void decide(const Model& model, State& st, Workspace::Impl& ws) {
+void control(const Model& model, State& st, Workspace::Impl& ws) {
   const Scenario& s = model.scenario();
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   st.nominal_stale = false;
-  // stage: control
-  model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles(), st.nominal},
+  model.controller().compute({s, st, st.neighborhood, ws.grid, false, model.obstacles(), st.nominal, ws.ghost},
                              st.controller.get(), st.velocity, st.control);
   parallel_for(n, [&](std::size_t i) {
     if (st.arrived[i])
       for (std::size_t k = 0; k < dim; ++k) st.velocity[i * dim + k] = 0.0;
   });
+}
+
+std::size_t first_non_finite_velocity(const Scenario& s, const State& st, Workspace::Impl& ws) {
+  const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
+  return reduce_blocks(
+             n, FirstTally{},
+             [&](std::size_t begin, std::size_t end, FirstTally& part) {
+               // ||v_i||^2 finite: no component is NaN or infinite, and the norm does not overflow
+               // (finite components of 1e200 m/s would give an infinite step length, which the goal
+               // cap turns into no step at all: a run frozen without a word)
+               for (std::size_t i = begin; i < end; ++i) {
+                 if (ws.is_ghost(i)) continue;
+                 double v2 = 0.0;
+                 for (std::size_t k = 0; k < dim; ++k) v2 += st.velocity[i * dim + k] * st.velocity[i * dim + k];
+                 if (!std::isfinite(v2)) part.offer(i, st.id);
+               }
+             },
+             [&](FirstTally& acc, const FirstTally& part) {
+               if (part.first < n) acc.offer(part.first, st.id);
+             },
+             ws.first_partials)
+      .first;
+}
+
+std::string non_finite_velocity_detail(const Scenario& s, const State& st, std::size_t i) {
+  const std::size_t dim = static_cast<std::size_t>(s.dimension);
+  bool components_finite = true;
+  for (std::size_t k = 0; k < dim; ++k) components_finite &= std::isfinite(st.velocity[i * dim + k]);
+  return (components_finite ? "velocity too large to compute (its norm overflows) of " : "non-finite velocity of ") +
+         at_time(st.id[i], st.t);
+}
+
+bool reached_t_end(const Model& model, const State& st) {
+  const Params& p = model.scenario().params;
+  return st.steps >= model.max_steps() || st.t >= p.t_end - 1e-9 * p.dt;
+}
+
+namespace {
+
+// the stages that decide: control, from the neighbours sense() found, and the stop checks
+void decide(const Model& model, State& st, Workspace::Impl& ws) {
+  const Scenario& s = model.scenario();
+  const std::size_t n = s.N();
+  control(model, st, ws);
 
   // stop checks
   if (st.arrived_count == n) return stop(st, "all arrived");
-  const FirstTally bad = reduce_blocks(
-      n, FirstTally{},
-      [&](std::size_t begin, std::size_t end, FirstTally& part) {
-        // ||v_i||^2 finite: no component is NaN or infinite, and the norm does not overflow
-        // (finite components of 1e200 m/s would give an infinite step length, which the goal
-        // cap turns into no step at all: a run frozen without a word)
-        for (std::size_t i = begin; i < end; ++i) {
-          double v2 = 0.0;
-          for (std::size_t k = 0; k < dim; ++k) v2 += st.velocity[i * dim + k] * st.velocity[i * dim + k];
-          if (!std::isfinite(v2)) part.offer(i, st.id);
-        }
-      },
-      [&](FirstTally& acc, const FirstTally& part) {
-        if (part.first < n) acc.offer(part.first, st.id);
-      },
-      ws.first_partials);
-  if (bad.first < n) {
-    bool components_finite = true;
-    for (std::size_t k = 0; k < dim; ++k) components_finite &= std::isfinite(st.velocity[bad.first * dim + k]);
-    st.stop_detail = (components_finite ? "velocity too large to compute (its norm overflows) of "
-                                        : "non-finite velocity of ") +
-                     at_time(st.id[bad.first], st.t);
+  if (const std::size_t bad = first_non_finite_velocity(s, st, ws); bad < n) {
+    st.stop_detail = non_finite_velocity_detail(s, st, bad);
     return stop(st, "diverged");
   }
-  if (st.steps >= model.max_steps() || st.t >= s.params.t_end - 1e-9 * s.params.dt) return stop(st, "t_end");
+  if (reached_t_end(model, st)) return stop(st, "t_end");
 }
 
 }  // namespace
@@ -351,7 +375,7 @@ void evaluate(const Model& model, State& st, Workspace::Impl& ws) {
   decide(model, st, ws);
 }
 
-void init(const Model& model, State& st, Workspace& workspace) {
+void init_unevaluated(const Model& model, State& st) {
   const Scenario& s = model.scenario();
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   st = State{};
@@ -392,6 +416,10 @@ void init(const Model& model, State& st, Workspace& workspace) {
       ++st.arrived_count;
     }
   }
+}
+
+void init(const Model& model, State& st, Workspace& workspace) {
+  init_unevaluated(model, st);
   evaluate(model, st, workspace.impl());
 }
 
@@ -416,6 +444,19 @@ void refresh(const Model& model, State& st, Workspace& workspace) {
   st.control = control;
 }
 
+std::string uncertifiable_detail(const Model& model, const PairViolation& bad, std::uint64_t id_i, std::uint64_t j,
+                                 double h, double t) {
+  std::ostringstream o;
+  if (bad.obstacle)
+    o << "no step down to " << h << " s keeps agent " << id_i << " clear of "
+      << obstacle_name(model.scenario(), model.obstacles().part_obstacle(static_cast<std::uint32_t>(j))) << " at t = " << t
+      << " s (closest " << bad.distance << " m)";
+  else
+    o << "no step down to " << h << " s keeps agents " << id_i << " and " << j << " at least d_c apart at t = " << t
+      << " s (closest " << bad.distance << " m)";
+  return o.str();
+}
+
 namespace {
 
 // one step on ws.threads threads (step() below chooses them)
@@ -432,8 +473,6 @@ bool take_step(const Model& model, State& st, Workspace& workspace) {
     ws.indexed = &st;
     ws.indexed_step = st.steps;
   }
-  // a rejected step is halved, down to this fraction of dt
-  constexpr double kMinStepFraction = 0x1.0p-30;
   double h = p.dt;
   for (;;) {
     if (!propose(model, st, ws, h)) return false;  // diverged: stopped, state unchanged
@@ -445,16 +484,8 @@ bool take_step(const Model& model, State& st, Workspace& workspace) {
     ++st.counters.rejected_steps;
     h *= 0.5;
     if (h < p.dt * kMinStepFraction) {
-      std::ostringstream o;
-      if (bad.obstacle)
-        o << "no step down to " << h << " s keeps agent " << st.id[bad.i] << " clear of "
-          << obstacle_name(s, model.obstacles().part_obstacle(static_cast<std::uint32_t>(bad.j))) << " at t = " << st.t
-          << " s (closest " << bad.distance << " m)";
-      else
-        o << "no step down to " << h << " s keeps agents " << st.id[bad.i] << " and "
-          << (bad.j < s.N() ? st.id[bad.j] : bad.j)
-          << " at least d_c apart at t = " << st.t << " s (closest " << bad.distance << " m)";
-      st.stop_detail = o.str();
+      st.stop_detail =
+          uncertifiable_detail(model, bad, st.id[bad.i], bad.obstacle || bad.j >= s.N() ? bad.j : st.id[bad.j], h, st.t);
       stop(st, "uncertifiable step");
       return false;
     }

@@ -63,6 +63,12 @@ struct Workspace::Impl {
   std::vector<double> step_length;     ///< (N) ||x_{k+1} - x_k|| [m] while within_step
   std::vector<std::size_t> fast;       ///< agents whose step is longer than the metrics' tau, ascending
   std::vector<double> length_order;    ///< scratch: step lengths partly ordered (tau)
+  /// (N) 1 for a ghost (src/domain.hpp: an agent another process steps, here to be read as a
+  /// neighbour): no velocity, metric or count of its own. Empty in a run of one process.
+  std::vector<std::uint8_t> ghost;
+  bool is_ghost(std::size_t i) const { return !ghost.empty() && ghost[i]; }
+  bool barrier_grew = false;           ///< the last metrics found some B_i grown
+  std::size_t diverged = 0;            ///< the slot whose proposed step diverged (propose() false)
 };
 
 /// The grid of the agents at x: the static agents' layer is sorted at the first call (they
@@ -82,6 +88,21 @@ void find_nearest_obstacles(const Scenario& s, const ObstacleMap& map, std::span
 /// becomes the next one, or its goal.
 void advance_route(const Scenario& s, State& state, std::size_t i);
 
+/// init() without its evaluation: the state at t = 0 with ids 0 .. N-1.
+void init_unevaluated(const Model& model, State& state);
+
+/// The stages of evaluate() apart, for a run split across processes (src/domain.cpp), which
+/// puts its exchanges between them: sense (neighbours and metrics at state.x), control (the
+/// velocity, none for ghosts), and what the stop checks read.
+void sense(const Model& model, State& state, Workspace::Impl& ws);
+void control(const Model& model, State& state, Workspace::Impl& ws);
+/// The slot of the lowest id whose velocity is not finite (ghosts aside), N if none.
+std::size_t first_non_finite_velocity(const Scenario& s, const State& state, Workspace::Impl& ws);
+/// The stop detail for agent slot i's velocity ("non-finite velocity of agent ID at t = T s").
+std::string non_finite_velocity_detail(const Scenario& s, const State& state, std::size_t i);
+/// The run's time or step budget is spent at this state.
+bool reached_t_end(const Model& model, const State& state);
+
 /// The stages at state.x: neighbours, metrics, control, stop checks.
 void evaluate(const Model& model, State& state, Workspace::Impl& ws);
 
@@ -91,6 +112,15 @@ bool propose(const Model& model, State& state, Workspace::Impl& ws, double h);
 
 /// Commits the proposed step of length h.
 void commit(const Model& model, State& state, Workspace::Impl& ws, double h);
+
+/// A rejected step is halved, down to this fraction of dt.
+constexpr double kMinStepFraction = 0x1.0p-30;
+
+/// Why no step down to h keeps the pair `bad` apart (State::stop_detail of an uncertifiable
+/// step): agent id_i, and j the other agent's id (a static agent's grid index N + s, an
+/// obstacle's part).
+std::string uncertifiable_detail(const Model& model, const PairViolation& bad, std::uint64_t id_i, std::uint64_t j,
+                                 double h, double t);
 
 /// "agent ID at t = T s", for messages: the agent's id (State::id), not its slot.
 std::string at_time(std::uint64_t id, double t);

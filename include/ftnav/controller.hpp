@@ -41,6 +41,11 @@ struct ControlInput {
   const ObstacleMap& obstacles = ObstacleMap::none();
   /// (N x dimension) the caller's nominal velocities [m/s] (State::nominal); empty: none given.
   std::span<const double> nominal = {};
+  /// (N) 1 for a ghost: an agent another process steps (a run split across MPI ranks,
+  /// docs/scale-out.md). A controller writes no velocity for it, counts nothing for it and
+  /// leaves its memory as it is; it still reads it as a neighbour. Empty: none.
+  std::span<const std::uint8_t> ghost = {};
+  bool is_ghost(std::size_t i) const { return !ghost.empty() && ghost[i]; }
 };
 
 class Controller {
@@ -61,6 +66,11 @@ class Controller {
   /// lbf-paper, gradient). A run split across machines needs this deep a halo beside the
   /// longest step (docs/scale-out.md).
   virtual double interaction_range(const Scenario&) const { return std::numeric_limits<double>::infinity(); }
+  /// Whether a run split across processes can step it (docs/scale-out.md): each velocity reads
+  /// the kinetic agents within interaction_range and, wherever it is, the nearest agent (which
+  /// the processes find exactly), and nothing else of other agents: not the velocity another
+  /// agent is given in the same step (lbf's chains, lbf-paper's `simultaneous`).
+  virtual bool splits_across_ranks() const { return true; }
   /// The workspace of one run of this controller on `scenario`; nullptr if it needs none.
   virtual std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const { return nullptr; }
   /// Writes v (N x dimension) [m/s] for every kinetic agent from the world at time t.

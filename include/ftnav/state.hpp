@@ -6,10 +6,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "ftnav/counters.hpp"
@@ -35,7 +38,24 @@ class ControllerWorkspace {
   /// The bytes of its arrays that grow with the agents (memory and per-agent scratch), for
   /// Simulation::memory_bytes(); per-thread scratch of a few neighbours is not counted.
   virtual std::size_t memory_bytes() const { return 0; }
+  /// Agent slot i's memory between steps as bytes, for moving the agent to another process of
+  /// the same build (a run split across MPI ranks); load_agent puts it into a slot there.
+  /// Empty, and nothing to load, for a workspace of scratch only.
+  virtual std::string save_agent(std::size_t i) const { (void)i; return {}; }
+  virtual void load_agent(std::size_t i, std::string_view bytes) { (void)i; (void)bytes; }
 };
+
+/// save_agent / load_agent of per-agent memory of a trivially copyable M, byte for byte.
+template <class M>
+std::string save_memory(const std::vector<M>& memory, std::size_t i) {
+  static_assert(std::is_trivially_copyable_v<M>);
+  return std::string(reinterpret_cast<const char*>(&memory[i]), sizeof(M));
+}
+template <class M>
+void load_memory(std::vector<M>& memory, std::size_t i, std::string_view bytes) {
+  static_assert(std::is_trivially_copyable_v<M>);
+  if (bytes.size() == sizeof(M)) std::memcpy(&memory[i], bytes.data(), sizeof(M));
+}
 
 /// The bytes a vector holds (its capacity), for the memory_bytes() of a workspace.
 template <class V>

@@ -78,7 +78,7 @@ class Apf final : public ControllerImpl<Apf, ApfWorkspace> {
       std::vector<std::size_t>& neighbours_ = w.neighbours.mine();
       ControlStats& stats = w.thread_stats.mine();
       auto out = row<D>(v.data(), i);
-      if (in.state.arrived[i]) {
+      if (in.state.arrived[i] || in.is_ghost(i)) {
         out.setZero();
         return;
       }

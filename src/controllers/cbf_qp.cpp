@@ -193,6 +193,8 @@ struct CbfQpWorkspace final : ControllerWorkspaceOf<CbfQpWorkspace> {
   std::vector<Memory> memory;  ///< (N) deadlock bookkeeping
   void remap_agents(std::span<const std::size_t> old_slot) override { remap_memory(memory, old_slot); }
   void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
+  std::string save_agent(std::size_t i) const override { return save_memory(memory, i); }
+  void load_agent(std::size_t i, std::string_view bytes) override { load_memory(memory, i, bytes); }
   struct Scratch {
     std::vector<std::size_t> neighbours;  ///< neighbours of the agent being solved
     std::vector<ObstacleContact> contacts;  ///< obstacle parts within its sensing radius
@@ -244,7 +246,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
 
       ControlStats& stats = w.thread_stats.mine();
       auto out = row<D>(v.data(), i);
-      if (in.state.arrived[i]) {
+      if (in.state.arrived[i] || in.is_ghost(i)) {
         out.setZero();
         return;
       }
@@ -346,6 +348,7 @@ class CbfQp final : public ControllerImpl<CbfQp, CbfQpWorkspace> {
     const Scenario& s = in.scenario;
     const double t = in.state.t, W = o_.deadlock_window;
     for (std::size_t i = 0; i < s.N(); ++i) {
+      if (in.is_ghost(i)) continue;  // its own process keeps its memory
       Memory& m = memory[i];
       const double err = (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm();
       if (in.state.arrived[i]) {

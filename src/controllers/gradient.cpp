@@ -29,6 +29,10 @@ class Gradient final : public Controller {
     const Params& p = s.params;
     // every agent from the state at t alone: independent, split over the threads
     parallel_for(s.N(), [&](std::size_t i) {
+      if (in.is_ghost(i)) {
+        row<D>(v.data(), i).setZero();
+        return;
+      }
       const BarrierNeighbor nb = barrier_neighbor(s, in.state, in.neighborhood, i);
       const BarrierTerms<D> b = barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i),
                                                  row<D>(nb.position, 0), nb.safety_distance, p.eps);

@@ -105,6 +105,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     uniform_ = s.default_radii();
   }
   std::string_view name() const override { return "lbf"; }
+  bool splits_across_ranks() const override { return false; }  // an agent is solved after its nearest
   bool uses_barrier() const override { return true; }
   bool certified_by_default() const override { return true; }
   // ControllerImpl calls it with the scenario's dimension

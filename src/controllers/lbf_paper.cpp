@@ -45,6 +45,7 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
  public:
   explicit LbfPaper(bool simultaneous) : simultaneous_(simultaneous) {}
   std::string_view name() const override { return "lbf-paper"; }
+  bool splits_across_ranks() const override { return !simultaneous_; }
   bool uses_barrier() const override { return true; }
   // ControllerImpl calls it with the scenario's dimension
   template <int D>
@@ -60,6 +61,10 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
     ThreadStats& thread_stats_ = w.thread_stats;
     thread_stats_.reset();
     parallel_for(n, [&](std::size_t i) {
+      if (in.is_ghost(i)) {
+        row<D>(v.data(), i).setZero();
+        return;
+      }
       const BarrierNeighbor nb = barrier_neighbor(s, in.state, in.neighborhood, i);
       const Vec<D> v_j = nb.j < n ? Vec<D>(row<D>(in.state.v.data(), nb.j)) : Vec<D>::Zero();
       const BarrierTerms<D> b = barrier_terms<D>(row<D>(in.state.x.data(), i), row<D>(in.state.target.data(), i),

@@ -155,7 +155,7 @@ class Orca final : public ControllerImpl<Orca, OrcaWorkspace> {
       std::vector<Candidate>& statics_ = sc.statics;
       std::vector<orca::HalfSpace<D>>& h = sc.template half_spaces<D>();
       ControlStats& stats = w.thread_stats.mine();
-      if (st.arrived[i]) {
+      if (st.arrived[i] || in.is_ghost(i)) {
         row<D>(v.data(), i).setZero();
         return;
       }
