@@ -24,6 +24,7 @@ add_library(ftnav_core
   builtin.cpp
   builtin_world.cpp
   controller_registry.cpp
+  domain.cpp
   edit.cpp
   renumber.cpp
   error.cpp

@@ -1,0 +1,729 @@
+// One run split across processes (domain.hpp): the boxes, the agents' rows that travel between
+// processes, and the step with its exchanges.
+#include "domain.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <type_traits>
+
+#include "ftnav/controller.hpp"
+#include "ftnav/error.hpp"
+#include "agent_arrays.hpp"
+#include "model_edit.hpp"
+#include "pack.hpp"
+#include "renumber.hpp"
+#include "parallel.hpp"
+#include "step_stages.hpp"
+
+namespace ftnav::split {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}  // namespace
+
+bool Box::contains(const double* x, int dim) const {
+  for (int k = 0; k < dim; ++k)
+    if (!(x[k] >= lo[k] && x[k] < hi[k])) return false;
+  return true;
+}
+
+double Box::distance(const double* x, int dim) const {
+  double d2 = 0.0;
+  for (int k = 0; k < dim; ++k) {
+    const double out = x[k] < lo[k] ? lo[k] - x[k] : x[k] > hi[k] ? x[k] - hi[k] : 0.0;
+    d2 += out * out;
+  }
+  return std::sqrt(d2);
+}
+
+double Box::depth(const double* x, int dim) const {
+  double d = kInf;
+  for (int k = 0; k < dim; ++k) d = std::min({d, x[k] - lo[k], hi[k] - x[k]});
+  return std::max(d, 0.0);
+}
+
+namespace {
+
+// the boxes of `parts` parts of the points `idx` (indices into x), within `box`, appended to out
+void bisect_into(int dim, std::span<const double> x, std::vector<std::size_t>& idx, std::size_t begin,
+                 std::size_t end, int parts, Box box, std::vector<Box>& out) {
+  if (parts == 1 || end - begin < 2) {
+    for (int p = 0; p < parts; ++p) out.push_back(box);  // fewer points than parts: empty boxes repeat none
+    return;
+  }
+  const auto d = static_cast<std::size_t>(dim);
+  // across the longest side of the points' bounding box (finite coordinates only)
+  int axis = 0;
+  double widest = -1.0;
+  for (int k = 0; k < dim; ++k) {
+    double lo = kInf, hi = -kInf;
+    for (std::size_t q = begin; q < end; ++q) {
+      const double c = x[idx[q] * d + static_cast<std::size_t>(k)];
+      if (std::isfinite(c)) lo = std::min(lo, c), hi = std::max(hi, c);
+    }
+    if (hi - lo > widest) widest = hi - lo, axis = k;
+  }
+  const int left_parts = parts / 2;
+  const std::size_t count = end - begin;
+  const std::size_t cut = begin + count * static_cast<std::size_t>(left_parts) / static_cast<std::size_t>(parts);
+  auto coord = [&](std::size_t i) { return x[i * d + static_cast<std::size_t>(axis)]; };
+  std::nth_element(idx.begin() + static_cast<std::ptrdiff_t>(begin), idx.begin() + static_cast<std::ptrdiff_t>(cut),
+                   idx.begin() + static_cast<std::ptrdiff_t>(end), [&](std::size_t a, std::size_t b) {
+                     return coord(a) < coord(b) || (coord(a) == coord(b) && a < b);
+                   });
+  // the plane through the first point of the upper part; points on it belong above
+  const double plane = coord(idx[cut]);
+  Box lower = box, upper = box;
+  lower.hi[axis] = plane;
+  upper.lo[axis] = plane;
+  const auto mid = std::partition(idx.begin() + static_cast<std::ptrdiff_t>(begin),
+                                  idx.begin() + static_cast<std::ptrdiff_t>(end),
+                                  [&](std::size_t i) { return coord(i) < plane; });
+  const auto split = static_cast<std::size_t>(mid - idx.begin());
+  bisect_into(dim, x, idx, begin, split, left_parts, lower, out);
+  bisect_into(dim, x, idx, split, end, parts - left_parts, upper, out);
+}
+
+}  // namespace
+
+std::vector<Box> bisect(int dim, std::span<const double> x, int parts) {
+  Box all;
+  for (int k = 0; k < 3; ++k) all.lo[k] = -kInf, all.hi[k] = kInf;
+  std::vector<std::size_t> idx(x.size() / static_cast<std::size_t>(dim));
+  std::iota(idx.begin(), idx.end(), std::size_t{0});
+  std::vector<Box> out;
+  bisect_into(dim, x, idx, 0, idx.size(), std::max(parts, 1), all, out);
+  return out;
+}
+
+int owner_of(std::span<const Box> boxes, const double* x, int dim) {
+  for (std::size_t r = 0; r < boxes.size(); ++r)
+    if (boxes[r].contains(x, dim)) return static_cast<int>(r);
+  return 0;
+}
+
+std::string why_not_split(const Model& model) {
+  const Scenario& s = model.scenario();
+  const Controller& c = model.controller();
+  if (!c.splits_across_ranks())
+    return "controller " + std::string(c.name()) +
+           " cannot run split across processes yet: an agent's velocity reads the velocity its nearest agent is "
+           "given in the same step, a chain that crosses the processes' borders (docs/scale-out.md); orca, cbf-qp, "
+           "apf, gradient and lbf-paper can";
+  if (s.integrator == "rk45") return "integrator rk45 cannot run split across processes yet (its stages evaluate the controller again); use euler";
+  if (!s.events.empty()) return "a scenario with events cannot run split across processes yet";
+  return {};
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Every per-agent array of a State that travels with its agent: all but the neighbourhood's
+// (found anew at every evaluation) and the id (a row's first field).
+template <class F>
+void moved_arrays(State& st, std::size_t dim, F&& f) {
+  for_each_agent_array(st, dim, [&](auto& v, std::size_t width) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    const void* p = &v;
+    if constexpr (!std::is_same_v<T, ObstacleContact>)
+      if (p != &st.id && p != &st.neighborhood.nearest && p != &st.neighborhood.distance) f(v, width);
+  });
+}
+
+// one row's place in the bytes received: where it starts and whose it is
+struct RowRef {
+  std::uint64_t id;
+  std::string_view bytes;  ///< the row after its length
+  int owner;               ///< the rank that owns the agent
+};
+
+// What the processes learn of each other after the control stage (one allgather).
+struct Tally {
+  double longest = 0.0;        ///< [m] the longest step dt ||v|| of an agent not arrived
+  double min_now = kInf;       ///< [m] min pair distance at x
+  std::uint64_t arrived = 0;   ///< agents owned and arrived
+  std::uint64_t bad = std::numeric_limits<std::uint64_t>::max();  ///< lowest id of a non-finite velocity
+  std::uint8_t grew = 0;       ///< some B_i grew
+  std::uint8_t interrupted = 0;
+};
+
+class SplitRun {
+ public:
+  SplitRun(const Model& world, Comm& comm, const SplitOptions& options)
+      : world_(world), comm_(comm), opt_(options), K_(comm.size()), me_(comm.rank()),
+        dim_(world.scenario().dimension), N_(world.scenario().N()), local_(world), ws_(world) {}
+
+  Summary run(SplitStats* stats);
+
+ private:
+  const Scenario& ws() const { return world_.scenario(); }
+  std::size_t d() const { return static_cast<std::size_t>(dim_); }
+  bool owned(std::size_t i) const { return owner_[i] == me_; }
+  void start();
+  void pack_row(ByteWriter& w, std::size_t i, bool with_memory) const;
+  void build(std::vector<RowRef> rows);
+  std::vector<RowRef> rows_of(const std::vector<std::string>& from, bool ghosts) const;
+  void redistribute(bool migrate);
+  void deepen(double need);
+  void share_velocities();
+  void evaluate();
+  bool step();
+  void index_shares();
+  void record(std::int64_t& last, bool final);
+  Summary finish();
+  std::vector<std::string> exchange(const std::vector<ByteWriter>& out);
+  template <class T>
+  std::vector<T> allgather(const T& mine);
+
+  const Model& world_;
+  Comm& comm_;
+  const SplitOptions& opt_;
+  const int K_, me_, dim_;
+  const std::size_t N_;
+  std::vector<Box> boxes_;
+  double reach_ = 0.0;   ///< [m] the largest safety distance of a pair
+  double base_ = 0.0;    ///< [m] the least halo: reach_ and the controller's interaction range
+  double halo_ = 0.0;    ///< [m] the halo depth w
+  Model local_;          ///< this process's agents and ghosts, by id
+  State st_;
+  Workspace ws_;
+  std::vector<int> owner_;  ///< (local N) each slot's owner rank
+  std::vector<std::vector<std::size_t>> share_to_;    ///< per rank: owned slots that are its ghosts, by id
+  std::vector<std::vector<std::size_t>> share_from_;  ///< per rank: ghost slots it owns, by id
+  Tally tally_;             ///< of the state last evaluated, over every process
+  std::int64_t barrier_increases_ = 0;
+  SplitStats stats_;
+};
+
+template <class T>
+std::vector<T> SplitRun::allgather(const T& mine) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  const std::vector<std::string> all =
+      comm_.allgather(std::string(reinterpret_cast<const char*>(&mine), sizeof(T)));
+  std::vector<T> out(all.size());
+  for (std::size_t r = 0; r < all.size(); ++r) {
+    if (all[r].size() != sizeof(T)) throw IoError("split run: a message of the wrong size from rank " + std::to_string(r));
+    std::memcpy(&out[r], all[r].data(), sizeof(T));
+  }
+  return out;
+}
+
+std::vector<std::string> SplitRun::exchange(const std::vector<ByteWriter>& out) {
+  std::vector<std::string> to(out.size());
+  for (std::size_t r = 0; r < out.size(); ++r) {
+    to[r] = out[r].out;
+    if (static_cast<int>(r) != me_) stats_.bytes_sent += to[r].size();
+  }
+  return comm_.exchange(to);
+}
+
+// A row: its length, id, then the model's rows (start, goal, radius, limit, waypoints, route,
+// as the world has them), the state's (each with a byte saying whether the array is kept),
+// x_k after an unchecked step (for the metrics within it), and the controller's memory.
+void SplitRun::pack_row(ByteWriter& w, std::size_t i, bool with_memory) const {
+  ByteWriter row;
+  const Scenario& s = local_.scenario();
+  const std::size_t dim = d();
+  row.scalar(st_.id[i]);
+  row.raw(&s.start[i * dim], dim);
+  row.raw(&s.goal[i * dim], dim);
+  if (!ws().radius.empty()) row.scalar(s.radius[i]);
+  if (!ws().max_speed.empty()) row.scalar(s.max_speed[i]);
+  auto points = [&](const std::vector<std::uint32_t>& start, const std::vector<double>& data) {
+    if (start.empty()) return;
+    const std::uint32_t n = start[i + 1] - start[i];
+    row.scalar(n);
+    row.raw(&data[start[i] * dim], n * dim);
+  };
+  points(s.waypoint_start, s.waypoints);
+  points(s.route_start, s.route);
+  moved_arrays(const_cast<State&>(st_), dim, [&](auto& v, std::size_t width) {
+    row.scalar(static_cast<std::uint8_t>(!v.empty()));
+    if (!v.empty()) row.raw(&v[i * width], width);
+  });
+  const Workspace::Impl& wi = const_cast<Workspace&>(ws_).impl();
+  row.scalar(static_cast<std::uint8_t>(wi.within_step));
+  if (wi.within_step) row.raw(&wi.x_new[i * dim], dim);
+  const std::string memory = with_memory && st_.controller.get() ? st_.controller.get()->save_agent(i) : std::string();
+  row.scalar(static_cast<std::uint32_t>(memory.size()));
+  row.out.append(memory);
+  w.scalar(static_cast<std::uint32_t>(row.out.size()));
+  w.out.append(row.out);
+}
+
+std::vector<RowRef> SplitRun::rows_of(const std::vector<std::string>& from, bool ghosts) const {
+  std::vector<RowRef> rows;
+  for (std::size_t r = 0; r < from.size(); ++r) {
+    ByteReader in{from[r], "split run: agent rows"};
+    while (!in.in.empty()) {
+      const auto len = in.get<std::uint32_t>();
+      if (len < sizeof(std::uint64_t) || len > in.in.size()) throw IoError("split run: a truncated agent row from rank " + std::to_string(r));
+      const std::string_view bytes = in.in.substr(0, len);
+      std::uint64_t id;
+      std::memcpy(&id, bytes.data(), sizeof id);
+      rows.push_back({id, bytes, ghosts ? static_cast<int>(r) : me_});
+      in.in.remove_prefix(len);
+    }
+  }
+  return rows;
+}
+
+// The local model and state made anew from rows (this process's agents and its ghosts): slots
+// by id, every scalar of the run's record kept.
+// Over 80 lines: the model's rows, the state's and the workspace's are filled in one pass over
+// the rows, each in the order pack_row wrote it.
+void SplitRun::build(std::vector<RowRef> rows) {
+  std::sort(rows.begin(), rows.end(), [](const RowRef& a, const RowRef& b) { return a.id < b.id; });
+  const std::size_t n = rows.size(), dim = d();
+  Scenario& s = ModelEdit::scenario(local_);
+  for (auto* v : {&s.start, &s.goal, &s.radius, &s.max_speed, &s.waypoints, &s.route}) v->clear();
+  s.waypoint_start.assign(ws().waypoint_start.empty() ? 0 : 1, 0);
+  s.route_start.assign(ws().route_start.empty() ? 0 : 1, 0);
+
+  State ns;
+  // the run's record: everything but the per-agent arrays
+  ns.t = st_.t, ns.steps = st_.steps, ns.next_id = st_.next_id, ns.min_distance_now = st_.min_distance_now;
+  ns.min_distance = st_.min_distance, ns.min_clearance = st_.min_clearance, ns.max_speed = st_.max_speed;
+  ns.dt_min = st_.dt_min, ns.full_steps_only = st_.full_steps_only, ns.counters = st_.counters;
+  ns.control = st_.control, ns.stop_reason = st_.stop_reason, ns.stop_detail = st_.stop_detail;
+  ns.wall_seconds = st_.wall_seconds;
+  ns.id.resize(n);
+  Workspace::Impl& wi = ws_.impl();
+  std::vector<double> x_new;
+  std::vector<std::string_view> memory(n);
+  owner_.resize(n);
+  for (std::size_t q = 0; q < n; ++q) {
+    ByteReader in{rows[q].bytes, "split run: agent row"};
+    ns.id[q] = in.get<std::uint64_t>();
+    owner_[q] = rows[q].owner;
+    auto grow = [&](std::vector<double>& v, std::size_t count) {
+      v.resize(v.size() + count);
+      in.raw(v.data() + v.size() - count, count);
+    };
+    grow(s.start, dim);
+    grow(s.goal, dim);
+    if (!ws().radius.empty()) grow(s.radius, 1);
+    if (!ws().max_speed.empty()) grow(s.max_speed, 1);
+    auto points = [&](std::vector<std::uint32_t>& start, std::vector<double>& data) {
+      if (start.empty()) return;
+      const auto count = in.get<std::uint32_t>();
+      grow(data, std::size_t{count} * dim);
+      start.push_back(start.back() + count);
+    };
+    points(s.waypoint_start, s.waypoints);
+    points(s.route_start, s.route);
+    moved_arrays(ns, dim, [&](auto& v, std::size_t width) {
+      if (!in.get<std::uint8_t>()) return;
+      v.resize(v.size() + width);
+      in.raw(v.data() + v.size() - width, width);
+    });
+    if (in.get<std::uint8_t>()) grow(x_new, dim);
+    const auto bytes = in.get<std::uint32_t>();
+    if (bytes > in.in.size()) throw IoError("split run: an agent row's memory past its end");
+    memory[q] = in.in.substr(0, bytes);
+  }
+  ModelEdit::agents_changed(local_);
+  ns.neighborhood.nearest.assign(n, 0);
+  ns.neighborhood.distance.assign(n, 0.0);
+  if (!local_.obstacles().empty()) ns.neighborhood.obstacle.assign(n, ObstacleContact{});
+  if (ns.velocity.size() != n * dim) ns.velocity.assign(n * dim, 0.0);
+  ns.arrived_count = static_cast<std::size_t>(std::count(ns.arrived.begin(), ns.arrived.end(), std::uint8_t{1}));
+  ns.controller = local_.controller().make_workspace(local_.scenario());
+  for (std::size_t q = 0; q < n; ++q)
+    if (!memory[q].empty() && ns.controller.get()) ns.controller.get()->load_agent(q, memory[q]);
+  st_ = std::move(ns);
+
+  wi.within_step = !x_new.empty() || (n == 0 && wi.within_step);
+  wi.x_new = std::move(x_new);
+  wi.indexed = nullptr;
+  wi.step_check.largest_excess.reset();  // of these agents
+  index_shares();
+}
+
+// After a commit (migrate): every agent goes to the process whose box holds it, with its
+// memory; then every process sends its agents' ghosts to the processes whose boxes lie within
+// the halo. Without migrate (a deeper halo at the same state) only the ghosts are sent anew.
+void SplitRun::redistribute(bool migrate) {
+  const std::size_t dim = d();
+  if (migrate) {
+    std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
+    for (std::size_t i = 0; i < st_.id.size(); ++i)
+      if (owned(i)) pack_row(out[static_cast<std::size_t>(owner_of(boxes_, &st_.x[i * dim], dim_))], i, true);
+    const std::vector<std::string> from = exchange(out);
+    build(rows_of(from, false));
+  }
+  std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
+  ByteWriter mine;
+  for (std::size_t i = 0; i < st_.id.size(); ++i) {
+    if (!owned(i)) continue;
+    pack_row(mine, i, true);
+    for (int r = 0; r < K_; ++r)
+      if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(&st_.x[i * dim], dim_) <= halo_)
+        pack_row(out[static_cast<std::size_t>(r)], i, false);
+  }
+  const std::vector<std::string> from = exchange(out);
+  std::vector<RowRef> rows = rows_of(from, true);
+  const std::vector<std::string> own = {mine.out};
+  const std::vector<RowRef> kept = rows_of(own, false);
+  rows.insert(rows.end(), kept.begin(), kept.end());
+  build(std::move(rows));
+  std::size_t owned_now = 0;
+  for (std::size_t i = 0; i < owner_.size(); ++i) owned_now += owned(i);
+  stats_.owned_max = std::max(stats_.owned_max, owned_now);
+  stats_.ghosts_max = std::max(stats_.ghosts_max, owner_.size() - owned_now);
+}
+
+void SplitRun::deepen(double need) {
+  halo_ = std::isfinite(need) ? std::max(halo_, 1.25 * need) : kInf;
+  ++stats_.deepened;
+  redistribute(false);
+}
+
+void SplitRun::share_velocities() {
+  const std::size_t dim = d();
+  std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
+  for (int r = 0; r < K_; ++r)
+    for (const std::size_t i : share_to_[static_cast<std::size_t>(r)]) out[static_cast<std::size_t>(r)].raw(&st_.velocity[i * dim], dim);
+  const std::vector<std::string> from = exchange(out);
+  for (int r = 0; r < K_; ++r) {
+    const auto& slots = share_from_[static_cast<std::size_t>(r)];
+    ByteReader in{from[static_cast<std::size_t>(r)], "split run: ghost velocities"};
+    for (const std::size_t g : slots) in.raw(&st_.velocity[g * dim], dim);
+    if (!in.in.empty()) throw IoError("split run: rank " + std::to_string(r) + " sent velocities for other ghosts");
+  }
+}
+
+// The state at x evaluated as one process would (sense, control), the ghosts' velocities from
+// their owners, and what the stop checks need from every process. The halo is deepened (and
+// the state evaluated again, its counters as before) where an agent's nearest could lie beyond
+// the ghosts or the next step could bring an agent closer than the halo covers.
+void SplitRun::evaluate() {
+  Workspace::Impl& wi = ws_.impl();
+  const Scenario& s = local_.scenario();
+  const std::size_t dim = d();
+  const double spread = world_.radius_spread();
+  for (;;) {
+    const State before_counts = [&] {
+      State b;
+      b.counters = st_.counters, b.control = st_.control, b.min_distance = st_.min_distance;
+      b.min_clearance = st_.min_clearance, b.controller = st_.controller;
+      return b;
+    }();
+    const bool within_step = wi.within_step;
+    auto restore = [&] {
+      st_.counters = before_counts.counters, st_.control = before_counts.control;
+      st_.min_distance = before_counts.min_distance, st_.min_clearance = before_counts.min_clearance;
+      st_.controller = before_counts.controller;
+      wi.within_step = within_step;
+    };
+    sense(local_, st_, wi);
+    // the nearest of agent i is exact if the ball of its distance (and the radius spread, for
+    // the pair of least clearance) lies within the box grown by the halo
+    double need = 0.0;
+    if (st_.id.size() < N_)
+      for (std::size_t i = 0; i < st_.id.size(); ++i)
+        if (owned(i))
+          need = std::max(need, st_.neighborhood.distance[i] + spread -
+                                    boxes_[static_cast<std::size_t>(me_)].depth(&st_.x[i * dim], dim_));
+    double most = 0.0;
+    for (const double v : allgather(need)) most = std::max(most, v);
+    if (most > halo_) {
+      restore();
+      deepen(most);
+      continue;
+    }
+    control(local_, st_, wi);
+    share_velocities();
+    Tally mine;
+    for (std::size_t i = 0; i < st_.id.size(); ++i) {
+      if (!owned(i)) continue;
+      mine.min_now = std::min(mine.min_now, st_.neighborhood.distance[i]);
+      if (st_.arrived[i]) {
+        ++mine.arrived;
+        continue;
+      }
+      double v2 = 0.0;
+      for (std::size_t k = 0; k < dim; ++k) v2 += st_.velocity[i * dim + k] * st_.velocity[i * dim + k];
+      if (std::isfinite(v2)) mine.longest = std::max(mine.longest, s.params.dt * std::sqrt(v2));
+    }
+    const std::size_t bad = first_non_finite_velocity(s, st_, wi);
+    if (bad < st_.id.size()) mine.bad = st_.id[bad];
+    mine.grew = wi.barrier_grew;
+    mine.interrupted = opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed);
+    Tally all;
+    all.arrived = 0;
+    for (const Tally& t : allgather(mine)) {
+      all.longest = std::max(all.longest, t.longest), all.min_now = std::min(all.min_now, t.min_now);
+      all.arrived += t.arrived, all.bad = std::min(all.bad, t.bad);
+      all.grew |= t.grew, all.interrupted |= t.interrupted;
+    }
+    // the next step's pairs (certified) and the metrics within it (not) reach reach_ + 2 L
+    const double step_need = reach_ + 2.0 * all.longest;
+    if (step_need > halo_) {  // every process alike: the tally is everyone's
+      restore();
+      deepen(step_need);
+      continue;
+    }
+    tally_ = all;
+    break;
+  }
+  st_.min_distance_now = tally_.min_now;
+  if (tally_.grew) ++barrier_increases_;
+  // the stop checks, in decide()'s order
+  if (tally_.arrived == N_) return stop(st_, "all arrived");
+  if (tally_.bad != std::numeric_limits<std::uint64_t>::max()) {
+    std::string detail;
+    for (std::size_t i = 0; i < st_.id.size(); ++i)
+      if (owned(i) && st_.id[i] == tally_.bad) detail = non_finite_velocity_detail(s, st_, i);
+    for (const std::string& d : comm_.allgather(detail))
+      if (!d.empty()) st_.stop_detail = d;
+    return stop(st_, "diverged");
+  }
+  if (reached_t_end(local_, st_)) return stop(st_, "t_end");
+}
+
+// One step of every process together: propose, certify (a step rejected anywhere is halved
+// everywhere), commit, move the agents, evaluate. False once the run stopped in it.
+bool SplitRun::step() {
+  Workspace::Impl& wi = ws_.impl();
+  const Scenario& s = local_.scenario();
+  const Params& p = s.params;
+  if (wi.indexed != &st_ || wi.indexed_step != st_.steps) {
+    index_agents(wi.grid, wi.grid_built, s, st_.x, st_.id);
+    wi.indexed = &st_;
+    wi.indexed_step = st_.steps;
+  }
+  // what a trial step found, for the message of a step that cannot be certified
+  struct Found {
+    std::uint8_t pair = 0, obstacle = 0, diverged = 0;
+    std::uint64_t pair_i = 0, pair_j = 0, obstacle_i = 0, obstacle_part = 0, diverged_id = 0;
+    double pair_distance = 0.0, obstacle_distance = 0.0;
+  };
+  double h = p.dt;
+  for (;;) {
+    Found mine;
+    if (!propose(local_, st_, wi, h)) mine.diverged = 1, mine.diverged_id = st_.id[wi.diverged];
+    const std::string detail = mine.diverged ? st_.stop_detail : std::string();
+    PairViolation bp, bo;
+    if (!mine.diverged && local_.certified()) {
+      mine.pair = find_step_violation(s, wi.grid, st_.x, wi.x_new, bp, wi.step_check, st_.neighborhood.distance, st_.id);
+      mine.obstacle = find_obstacle_violation(s, local_.obstacles(), st_.x, wi.x_new, bo, wi.step_check, st_.id);
+      if (mine.pair)
+        mine.pair_i = st_.id[bp.i], mine.pair_j = bp.j < s.N() ? st_.id[bp.j] : N_ + (bp.j - s.N()),
+        mine.pair_distance = bp.distance;
+      if (mine.obstacle) mine.obstacle_i = st_.id[bo.i], mine.obstacle_part = bo.j, mine.obstacle_distance = bo.distance;
+    }
+    const std::vector<Found> all = allgather(mine);
+    // divergence: the lowest id's message (the process that found it says it)
+    const std::vector<std::string> details = comm_.allgather(detail);
+    std::optional<std::size_t> first;
+    for (std::size_t r = 0; r < all.size(); ++r)
+      if (all[r].diverged && (!first || all[r].diverged_id < all[*first].diverged_id)) first = r;
+    if (first) {
+      st_.stop_detail = details[*first];
+      stop(st_, "diverged");
+      return false;
+    }
+    std::optional<Found> first_pair, first_obstacle;
+    for (const Found& f : all) {
+      if (f.pair && (!first_pair || std::pair(f.pair_i, f.pair_j) < std::pair(first_pair->pair_i, first_pair->pair_j)))
+        first_pair = f;
+      if (f.obstacle && (!first_obstacle || f.obstacle_i < first_obstacle->obstacle_i)) first_obstacle = f;
+    }
+    if (!first_pair && !first_obstacle) break;
+    ++st_.counters.rejected_steps;
+    h *= 0.5;
+    if (h < p.dt * kMinStepFraction) {
+      PairViolation bad;
+      if (first_pair) {
+        bad.distance = first_pair->pair_distance;
+        st_.stop_detail = uncertifiable_detail(local_, bad, first_pair->pair_i, first_pair->pair_j, h, st_.t);
+      } else {
+        bad.obstacle = true, bad.distance = first_obstacle->obstacle_distance;
+        st_.stop_detail =
+            uncertifiable_detail(local_, bad, first_obstacle->obstacle_i, first_obstacle->obstacle_part, h, st_.t);
+      }
+      stop(st_, "uncertifiable step");
+      return false;
+    }
+  }
+  commit(local_, st_, wi, h);
+  redistribute(true);
+  evaluate();
+  return true;
+}
+
+
+// The boxes from the starts, the halo from the controller and the limits, and this process's
+// agents and ghosts made from the model as one process makes them (init), then evaluated.
+void SplitRun::start() {
+  const Scenario& w = ws();
+  const std::size_t dim = d();
+  boxes_ = bisect(dim_, w.start, K_);
+  reach_ = w.params.d_c + 2.0 * world_.largest_excess();
+  const double range = world_.controller().interaction_range(w);
+  base_ = std::max(reach_, std::isfinite(range) ? range : 0.0);
+  // the longest step the limits allow, when every agent has one (else the first evaluation finds it)
+  double v_max = 0.0;
+  bool limited = true;
+  for (std::size_t i = 0; i < N_; ++i) {
+    const double l = w.speed_limit(i, 0.0);
+    limited = limited && l > 0.0 && std::isfinite(l);
+    v_max = std::max(v_max, l);
+  }
+  halo_ = 1.25 * (base_ + (limited ? 2.0 * v_max * w.params.dt : 0.0));
+
+  // the world's rows of this process's agents, then ghosts, by id
+  std::vector<std::size_t> ids;
+  std::vector<int> owners;
+  const Box& mine = boxes_[static_cast<std::size_t>(me_)];
+  for (std::size_t i = 0; i < N_; ++i) {
+    const double* x = &w.start[i * dim];
+    const int o = owner_of(boxes_, x, dim_);
+    if (o == me_ || mine.distance(x, dim_) <= halo_) ids.push_back(i), owners.push_back(o);
+  }
+  Scenario& s = ModelEdit::scenario(local_);
+  std::vector<std::size_t> keep(ids.begin(), ids.end());
+  s = w;
+  permute_scenario(s, keep);
+  ModelEdit::agents_changed(local_);
+  init_unevaluated(local_, st_);
+  for (std::size_t q = 0; q < ids.size(); ++q) st_.id[q] = ids[q];
+  st_.next_id = N_;
+  Workspace::Impl& wi = ws_.impl();
+  wi.threads = std::max(opt_.threads, 1);
+  owner_ = owners;
+  index_shares();
+  evaluate();
+}
+
+// which owned slots' velocities go to which process after each control stage, and which
+// ghost slots take them: both ends list them by id
+void SplitRun::index_shares() {
+  const std::size_t n = owner_.size(), dim = d();
+  Workspace::Impl& wi = ws_.impl();
+  wi.ghost.resize(n);
+  share_to_.assign(static_cast<std::size_t>(K_), {});
+  share_from_.assign(static_cast<std::size_t>(K_), {});
+  for (std::size_t q = 0; q < n; ++q) {
+    wi.ghost[q] = !owned(q);
+    if (!owned(q)) {
+      share_from_[static_cast<std::size_t>(owner_[q])].push_back(q);
+      continue;
+    }
+    for (int r = 0; r < K_; ++r)
+      if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(&st_.x[q * dim], dim_) <= halo_)
+        share_to_[static_cast<std::size_t>(r)].push_back(q);
+  }
+}
+
+// The frame of the state at rank 0, in id order, for its recorder (if due).
+void SplitRun::record(std::int64_t& last, bool final) {
+  if (opt_.record_every <= 0 || last == st_.steps || (!final && st_.steps % opt_.record_every != 0)) return;
+  last = st_.steps;
+  const std::size_t dim = d();
+  const bool barrier = !st_.barrier.empty();
+  ByteWriter w;
+  for (std::size_t i = 0; i < st_.id.size(); ++i) {
+    if (!owned(i)) continue;
+    w.scalar(st_.id[i]);
+    w.raw(&st_.x[i * dim], dim);
+    w.raw(&st_.velocity[i * dim], dim);
+    if (barrier) w.scalar(st_.barrier[i]);
+  }
+  const std::vector<std::string> parts = comm_.gather(w.out);
+  if (me_ != 0 || !opt_.recorder) return;
+  std::vector<double> x(N_ * dim), v(N_ * dim), B(barrier ? N_ : 0);
+  std::vector<std::uint64_t> id(N_);
+  std::iota(id.begin(), id.end(), std::uint64_t{0});
+  for (const std::string& part : parts) {
+    ByteReader in{part, "split run: a frame"};
+    while (!in.in.empty()) {
+      const auto i = in.get<std::uint64_t>();
+      if (i >= N_) throw IoError("split run: a frame names agent " + std::to_string(i));
+      in.raw(&x[i * dim], dim);
+      in.raw(&v[i * dim], dim);
+      if (barrier) in.raw(&B[i], 1);
+    }
+  }
+  opt_.recorder->record(Frame{ws(), st_.t, st_.steps, x, v, B, id, st_.min_distance_now});
+}
+
+// Every process's part of the summary, joined at rank 0 as one process would give it.
+Summary SplitRun::finish() {
+  Summary part = summarize(local_, st_);
+  std::erase_if(part.per_agent, [&](const AgentOutcome& a) {
+    const auto it = std::lower_bound(st_.id.begin(), st_.id.end(), a.id);
+    return !owned(static_cast<std::size_t>(it - st_.id.begin()));
+  });
+  const std::vector<std::string> parts = comm_.gather(pack(part));
+  if (me_ != 0) return part;
+  Summary s = part;
+  s.per_agent.clear();
+  s.arrived = 0;
+  s.control = ControlStats{};
+  s.counters.safety_violations = s.counters.collisions = s.counters.left_workspace = 0;
+  for (const std::string& bytes : parts) {
+    const Summary p = unpack_summary(bytes);
+    s.per_agent.insert(s.per_agent.end(), p.per_agent.begin(), p.per_agent.end());
+    s.min_distance = std::min(s.min_distance, p.min_distance);
+    s.min_clearance = std::min(s.min_clearance, p.min_clearance);
+    s.max_speed = std::max(s.max_speed, p.max_speed);
+    s.counters.safety_violations += p.counters.safety_violations;
+    s.counters.collisions += p.counters.collisions;
+    s.counters.left_workspace += p.counters.left_workspace;
+    s.control += p.control;
+  }
+  std::sort(s.per_agent.begin(), s.per_agent.end(), [](const AgentOutcome& a, const AgentOutcome& b) { return a.id < b.id; });
+  s.counters.barrier_increases = barrier_increases_;
+  s.agents = N_;
+  for (const AgentOutcome& a : s.per_agent) s.arrived += !std::isnan(a.arrival_time);
+  s.all_arrived = s.arrived == N_;
+  s.makespan = Summary{}.makespan;
+  if (s.all_arrived) {
+    s.makespan = 0.0;
+    for (const AgentOutcome& a : s.per_agent) s.makespan = std::max(s.makespan, a.arrival_time);
+  }
+  s.agent_steps_per_second =
+      s.wall_seconds > 0.0 ? static_cast<double>(s.agents) * static_cast<double>(s.steps) / s.wall_seconds : 0.0;
+  s.arrival_over_bound = arrival_over_bound(s.per_agent);
+  return s;
+}
+
+Summary SplitRun::run(SplitStats* stats) {
+  const auto t0 = Clock::now();
+  const ScopedThreads threads(std::max(opt_.threads, 1));
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  start();
+  std::int64_t last = -1;
+  for (;;) {
+    if (tally_.interrupted && !st_.stopped()) stop(st_, "interrupted");
+    record(last, false);
+    if (st_.stopped()) break;
+    step();
+    if (opt_.progress && me_ == 0 && (st_.steps & 255) == 0)
+      opt_.progress(st_.t, static_cast<std::size_t>(tally_.arrived), st_.min_distance_now);
+    st_.wall_seconds = elapsed();
+  }
+  record(last, true);
+  st_.wall_seconds = elapsed();
+  stats_.halo = halo_;
+  if (stats) *stats = stats_;
+  return finish();
+}
+
+}  // namespace
+
+Summary run_split(const Model& model, Comm& comm, const SplitOptions& options, SplitStats* stats) {
+  if (const std::string why = why_not_split(model); !why.empty()) throw InputError("split run", "model", why);
+  SplitRun run(model, comm, options);
+  return run.run(stats);
+}
+
+}  // namespace ftnav::split
