@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 
+#include "cluster.hpp"
 #include "commands.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/memory.hpp"
@@ -19,6 +20,7 @@
 #include "ftnav/run_writer.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "ftnav/split.hpp"
 
 namespace ftnav::cli {
 
@@ -64,7 +66,12 @@ class Progress {
  public:
   Progress(bool enabled, RunWriter& out) : enabled_(enabled), tty_(isatty(STDERR_FILENO)), out_(out) {}
   void operator()(const Simulation& sim) {
-    if (!enabled_ || (sim.state().steps & 255) != 0) return;
+    if ((sim.state().steps & 255) != 0) return;
+    report(sim.state().t, sim.scenario().params.t_end, sim.state().arrived_count, sim.scenario().N(),
+           sim.state().min_distance_now);
+  }
+  void report(double t, double t_end, std::size_t arrived, std::size_t n, double min_now) {
+    if (!enabled_) return;
     const auto now = std::chrono::steady_clock::now();
     // a terminal's line redrawn 5 times a second; a file's or a pipe's a new line a minute
     if (tty_ ? now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(200)
@@ -73,8 +80,7 @@ class Progress {
     last_ = now;
     shown_ = tty_;
     std::fprintf(stderr, "%s  t = %.3f / %.3f s   arrived %zu / %zu   min distance %.4g m   written %s%s",
-                 tty_ ? "\r" : "", sim.state().t, sim.scenario().params.t_end, sim.state().arrived_count,
-                 sim.scenario().N(), sim.state().min_distance_now, human_bytes(out_.bytes_written()).c_str(),
+                 tty_ ? "\r" : "", t, t_end, arrived, n, min_now, human_bytes(out_.bytes_written()).c_str(),
                  tty_ ? "   " : "\n");
     std::fflush(stderr);
   }
@@ -133,6 +139,40 @@ void print_result(const Summary& s, const std::filesystem::path& dir) {
   std::cout << "\n  -> " << dir.string() << "/\n";
 }
 
+// The run split across the MPI ranks (src/domain.hpp): every rank steps the agents of its
+// region, rank 0 writes the run directory (the same files as one process) and prints.
+void run_across_ranks(const RunArgs& a, const Model& model, const std::filesystem::path& dir, std::int64_t every) {
+  const cluster::World& w = cluster::world();
+  if (const std::string why = split::why_not_split(model); !why.empty())
+    throw InputError("command line", "mpirun -np " + std::to_string(w.size), why);
+  if (a.threads == 0 && !a.quiet && w.rank == 0)
+    std::cout << "running across " << w.size << " MPI ranks, one thread each (--threads N for more)\n";
+  std::unique_ptr<RunWriter> out;
+  if (w.rank == 0) out = std::make_unique<RunWriter>(model, dir, every, a.format);
+  split::SplitOptions o;
+  o.threads = std::max(a.threads, 1);
+  o.record_every = every;
+  o.recorder = out ? out->recorder() : nullptr;
+  o.interrupt = &interrupt_requested;
+  Summary summary;
+  {
+    std::optional<Progress> progress;
+    if (out) progress.emplace(!a.quiet, *out);
+    if (progress)
+      o.progress = [&](double t, std::size_t arrived, double min_now) {
+        progress->report(t, model.scenario().params.t_end, arrived, model.scenario().N(), min_now);
+      };
+    summary = split::run_split(model, cluster::comm(), o);
+  }
+  if (w.rank != 0) return;
+  out->close(summary);
+  if (!a.quiet) print_result(summary, dir);
+  if (summary.interrupted) {
+    std::cout.flush();
+    std::exit(128 + interrupt_signal);
+  }
+}
+
 void run(const RunArgs& a) {
   install_interrupt_handlers();  // first: no moment of the run is left to the default action
   if (a.record_every && *a.record_every < 0) throw InputError("command line", "--record-every", "must be >= 0");
@@ -170,6 +210,8 @@ void run(const RunArgs& a) {
   if (!a.record_every && !a.quiet)
     std::cout << "recording every " << every << (every == 1 ? " step" : " steps") << " ("
               << steps / every + 1 + (steps % every != 0) << " states of " << steps << " steps; --record-every 1 records every step)\n";
+
+  if (cluster::world().size > 1) return run_across_ranks(a, model, dir, every);
 
   // every check is done: from here on, files are written
   Simulation sim(std::move(model));

@@ -2,8 +2,8 @@
 // Exit codes: 0 the command ran (a run that does not arrive is a result), 2 bad input,
 // 1 an I/O error, 3 `ftnav verify` found a violation.
 //
-// Under mpirun (a build with MPI, mpi/cluster.hpp) every rank runs this same main: `suite` and
-// `compare` spread their runs over the ranks, and only rank 0 prints. An error that every rank
+// Under mpirun (a build with MPI, mpi/cluster.hpp) every rank runs this same main: `run` splits
+// its swarm over the ranks, `suite` and `compare` spread their runs, and only rank 0 prints. An error that every rank
 // meets alike (bad input: the command line, a case that does not resolve) ends each with its
 // code; any other ends the whole job at once (MPI_Abort), said by the rank that met it.
 #include <algorithm>
@@ -30,7 +30,9 @@ int fail(const std::string& what, int code, bool alike = false) {
 }
 
 // the commands that run across MPI ranks; any other under mpirun -np K > 1 is refused
-bool spreads_over_ranks(const std::string& command) { return command == "suite" || command == "compare"; }
+bool spreads_over_ranks(const std::string& command) {
+  return command == "suite" || command == "compare" || command == "run";
+}
 
 int run_command(int argc, char** argv);
 
@@ -76,7 +78,7 @@ int run_command(int argc, char** argv) {
                                                         !spreads_over_ranks(argv[1]))
       throw ftnav::InputError("command line", argv[1],
                               "runs as one process, not across " + std::to_string(ranks) +
-                                  " MPI ranks (suite and compare spread over ranks; docs/scale-out.md)");
+                                  " MPI ranks (run, suite and compare spread over ranks; docs/scale-out.md)");
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);

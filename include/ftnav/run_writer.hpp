@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "ftnav/output.hpp"
 #include "ftnav/run_dir.hpp"
@@ -31,6 +32,11 @@ class RunWriter {
   /// IoError where the directory cannot be written. The simulation must outlive the writer,
   /// or close() be called first.
   RunWriter(Simulation& sim, std::filesystem::path dir, std::int64_t record_every = 1, const std::string& format = "csv");
+  /// The same for a run whose states come from elsewhere (a run split across processes,
+  /// whose rank 0 writes): the model's scenario (no events applied) and agents 0 .. N-1;
+  /// recorder() takes the frames, close(summary) ends it.
+  RunWriter(const Model& model, std::filesystem::path dir, std::int64_t record_every = 1,
+            const std::string& format = "csv");
   /// Without close(): the trajectory's temporary files are removed, nothing is committed, no
   /// run.json is written (verify refuses the directory), the lock is released.
   ~RunWriter();
@@ -41,13 +47,22 @@ class RunWriter {
   /// and summary.json, puts the trajectory files in place, writes run.json over them all and
   /// releases the lock. Once; later calls do nothing.
   void close();
+  /// close() for a writer made from a model: `summary` is the run's.
+  void close(const Summary& summary);
+  /// The recorder of the frames (nullptr with record_every 0).
+  Recorder* recorder() { return recorder_.get(); }
   const std::filesystem::path& dir() const { return dir_; }
   bool closed() const { return closed_; }
   /// Bytes of trajectory and distances written so far (0 with record_every 0).
   std::uint64_t bytes_written() { return recorder_ ? recorder_->bytes_written() : 0; }
 
  private:
-  Simulation& sim_;
+  void open(const Scenario& scenario, bool has_barrier, std::vector<std::uint64_t> ids, std::int64_t record_every,
+            const std::string& format);
+  void commit(const Scenario& scenario, const Summary& summary);
+
+  Simulation* sim_ = nullptr;     ///< the simulation recorded, if made from one
+  const Model* model_ = nullptr;  ///< else the model
   std::filesystem::path dir_;
   std::unique_ptr<RunDirLock> lock_;  // before recorder_: released after its temporaries are gone
   std::unique_ptr<FileRecorder> recorder_;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "ftnav/split.hpp"
 #include "ftnav/suite.hpp"
 
 namespace ftnav::cluster {
@@ -31,6 +32,10 @@ World start(int& argc, char**& argv);
 
 /// The world start() made (one process before it).
 const World& world();
+
+/// The world's processes as the Comm of a run split across them (src/domain.hpp); without
+/// MPI, a world of one talking to itself.
+split::Comm& comm();
 
 /// Ends MPI (once every rank has finished its command). Nothing without MPI.
 void stop();

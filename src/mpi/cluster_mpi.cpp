@@ -22,6 +22,7 @@
 #include <exception>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <mutex>
 #include <new>
 #include <optional>
@@ -312,6 +313,81 @@ World start(int& argc, char**& argv) {
 }
 
 const World& world() { return g_world; }
+
+namespace {
+
+// MPI's counts and displacements are ints: a message over 2 GiB to one rank is refused
+int count_of(std::size_t bytes) {
+  if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw IoError("MPI: a message of " + std::to_string(bytes) + " bytes to one rank (at most 2 GiB)");
+  return static_cast<int>(bytes);
+}
+
+// The strings of every rank's part laid end to end (displacements from counts).
+std::vector<std::string> split_parts(const std::string& all, const std::vector<int>& counts) {
+  std::vector<std::string> out(counts.size());
+  std::size_t at = 0;
+  for (std::size_t r = 0; r < counts.size(); ++r) {
+    out[r] = all.substr(at, static_cast<std::size_t>(counts[r]));
+    at += static_cast<std::size_t>(counts[r]);
+  }
+  return out;
+}
+
+std::vector<int> displacements(const std::vector<int>& counts) {
+  std::vector<int> d(counts.size(), 0);
+  for (std::size_t r = 1; r < counts.size(); ++r) d[r] = count_of(static_cast<std::size_t>(d[r - 1]) + counts[r - 1]);
+  return d;
+}
+
+std::size_t total(const std::vector<int>& counts) {
+  std::size_t n = 0;
+  for (const int c : counts) n += static_cast<std::size_t>(c);
+  return n;
+}
+
+// MPI_COMM_WORLD's collectives on strings of bytes: a count first, then the bytes
+class MpiComm final : public split::Comm {
+ public:
+  int rank() const override { return g_world.rank; }
+  int size() const override { return g_world.size; }
+  std::vector<std::string> exchange(const std::vector<std::string>& to) override {
+    const auto k = static_cast<std::size_t>(size());
+    std::vector<int> send(k), recv(k);
+    std::string out;
+    for (std::size_t r = 0; r < k; ++r) send[r] = count_of(to[r].size()), out += to[r];
+    MPI_Alltoall(send.data(), 1, MPI_INT, recv.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    std::string in(total(recv), '\0');
+    MPI_Alltoallv(out.data(), send.data(), displacements(send).data(), MPI_BYTE, in.data(), recv.data(),
+                  displacements(recv).data(), MPI_BYTE, MPI_COMM_WORLD);
+    return split_parts(in, recv);
+  }
+  std::vector<std::string> allgather(const std::string& mine) override {
+    int n = count_of(mine.size());
+    std::vector<int> counts(static_cast<std::size_t>(size()));
+    MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    std::string all(total(counts), '\0');
+    MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displacements(counts).data(), MPI_BYTE,
+                   MPI_COMM_WORLD);
+    return split_parts(all, counts);
+  }
+  std::vector<std::string> gather(const std::string& mine) override {
+    int n = count_of(mine.size());
+    std::vector<int> counts(rank() == 0 ? static_cast<std::size_t>(size()) : 0);
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::string all(rank() == 0 ? total(counts) : 0, '\0');
+    MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(),
+                rank() == 0 ? displacements(counts).data() : nullptr, MPI_BYTE, 0, MPI_COMM_WORLD);
+    return rank() == 0 ? split_parts(all, counts) : std::vector<std::string>{};
+  }
+};
+
+}  // namespace
+
+split::Comm& comm() {
+  static MpiComm c;
+  return c;
+}
 
 void stop() {
   if (g_world.mpi) MPI_Finalize();

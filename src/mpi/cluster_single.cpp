@@ -27,6 +27,23 @@ World start(int&, char**&) {
 
 const World& world() { return g_world; }
 
+namespace {
+// one process: what it sends, it receives
+class SelfComm final : public split::Comm {
+ public:
+  int rank() const override { return 0; }
+  int size() const override { return 1; }
+  std::vector<std::string> exchange(const std::vector<std::string>& to) override { return to; }
+  std::vector<std::string> allgather(const std::string& mine) override { return {mine}; }
+  std::vector<std::string> gather(const std::string& mine) override { return {mine}; }
+};
+}  // namespace
+
+split::Comm& comm() {
+  static SelfComm c;
+  return c;
+}
+
 void stop() {}
 
 void abort_all(int code) { std::_Exit(code); }

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """ftnav under mpirun (docs/scale-out.md): the same tables from K = 1..4 ranks as from one
-process, and the failures a job of several ranks can meet, each against its promise.
+process, one run split across K ranks writing the files one process writes, and the failures a
+job of several ranks can meet, each against its promise.
 
     mpi_test.py FTNAV_EXE --mpi ON|OFF [--only NAME]
 
@@ -100,6 +101,92 @@ def test_compare_3d(exe, tmp):     # 3D among boxes, one case, every controller
     return check_same_results(exe, tmp, ["compare", "boxes-20"])
 
 
+def differing_file(a, b):
+    """the first file of run directory a that differs from b's (summary.json without its wall-clock
+    fields, run.json not at all: its digests cover them), or None"""
+    names = sorted(os.listdir(a))
+    if sorted(os.listdir(b)) != names:
+        return f"files {names} against {sorted(os.listdir(b))}"
+    for name in names:
+        if name == "run.json":
+            continue
+        with open(os.path.join(a, name), "rb") as f:
+            x = f.read()
+        with open(os.path.join(b, name), "rb") as f:
+            y = f.read()
+        if name == "summary.json":
+            def keep(t):
+                return [l for l in t.splitlines() if b'"wall_seconds"' not in l and b'"agent_steps_per_second"' not in l]
+            x, y = keep(x), keep(y)
+        if x != y:
+            return name
+    return None
+
+
+# One run split across K ranks (docs/scale-out.md): every file as one process writes it.
+# (scenario, controller, ranks, --set values): the issue's cases, shortened in time
+SPLIT_CASES = [
+    ("random-2000", "orca", (1, 2, 3, 4), ["t_end=0.6"]),
+    ("random-2000", "cbf-qp", (1, 2, 3, 4), ["t_end=0.6"]),
+    ("circle-1000", "orca", (2, 3, 4), ["t_end=0.8"]),
+    ("circle-1000", "cbf-qp", (2, 4), ["t_end=0.8"]),
+    ("random-500", "orca", (1, 2, 3, 4), ["dimension=3", "t_end=2"]),
+    ("random-500", "cbf-qp", (2, 3), ["dimension=3", "t_end=2"]),
+    ("random-200", "lbf-paper", (2, 3), ["t_end=2"]),
+    ("random-200", "gradient", (2, 4), ["t_end=2"]),
+    ("random-200", "apf", (3,), ["t_end=4"]),
+    ("pillars-100", "orca", (2, 3), ["t_end=4"]),      # obstacles, radii 0.3-1.5 m
+    ("boxes-20", "cbf-qp", (2, 4), ["t_end=4"]),       # 3D, boxes, radii
+    ("rvo2-roadmap", "orca", (3,), ["t_end=8"]),       # routes through waypoints
+    ("random-200", "orca", (2, 4), ["certified=true", "t_end=3"]),  # 12091 rejected steps, halved everywhere
+    ("random-100", "lbf-paper", (3, 4), ["certified=true", "t_end=1"]),  # 5040
+] + [(f"random-200-{seed}", c, (1 + seed % 4,), ["R=98", "t_end=6"])  # dense-200, seeds 1-10
+     for seed in range(1, 11) for c in ("orca", "cbf-qp")]
+
+
+def check_split(exe, tmp, scenario, controller, ranks, sets, extra=()):
+    args = ["run", scenario, "--controller", controller, "--quiet", "--record-every", "7", *extra]
+    for v in sets:
+        args += ["--set", v]
+    ref = os.path.join(tmp, "one")
+    r = subprocess.run([exe, *args, "--out", ref], capture_output=True, text=True, timeout=600)
+    if r.returncode != 0:
+        return f"one process: exit {r.returncode}: {r.stderr}"
+    for k in ranks:
+        out = os.path.join(tmp, f"ranks-{k}")
+        r = mpirun(k, exe, *args, "--out", out)
+        if r.returncode != 0 or ftnav_lines(r.stderr):
+            return f"{scenario} {controller} on {k} ranks: exit {r.returncode}: {r.stderr[-400:]}"
+        if diff := differing_file(ref, out):
+            return f"{scenario} {controller} {' '.join(sets)} on {k} ranks: {diff} differs"
+        shutil.rmtree(out)
+    print(f"  run {scenario} --controller {controller} {' '.join(sets)}: ranks {ranks}: every file as one process's")
+    shutil.rmtree(ref)
+    return None
+
+
+def test_run_split(exe, tmp):
+    """one swarm split across ranks: trajectory.csv, distances.csv, scenario.json and summary.json
+    as one process writes them, for every controller that splits, 2D and 3D"""
+    for scenario, controller, ranks, sets in SPLIT_CASES:
+        if problem := check_split(exe, tmp, scenario, controller, ranks, sets):
+            return problem
+    return None
+
+
+def test_run_split_threads(exe, tmp):
+    """two threads per rank and the npy trajectory: the same bits"""
+    return check_split(exe, tmp, "random-2000", "orca", (2,), ["t_end=0.4"], ["--threads", "2", "--format", "npy"])
+
+
+def test_run_refuses(exe, tmp):
+    """a controller that cannot split yet (lbf: chains of nearest agents): one line, exit 2,
+    nothing written"""
+    out = os.path.join(tmp, "lbf")
+    r = mpirun(2, exe, "run", "random-20", "--controller", "lbf", "--out", out)
+    return one_line_error(r, 2, "cannot run split across processes yet") or (os.path.exists(out) and f"{out} was made")
+
+
 def test_bad_input(exe, tmp):
     """an unknown controller: every rank reads it alike; one line, exit 2, nothing written"""
     out = os.path.join(tmp, "bad")
@@ -108,9 +195,9 @@ def test_bad_input(exe, tmp):
 
 
 def test_one_process_commands(exe, tmp):
-    """run (and the other commands that do not spread over ranks) refuse K > 1"""
-    out = os.path.join(tmp, "run")
-    r = mpirun(2, exe, "run", "random-20", "--out", out)
+    """the commands that do not spread over ranks (bench, verify, ...) refuse K > 1"""
+    out = os.path.join(tmp, "bench")
+    r = mpirun(2, exe, "bench", "--controllers", "orca", "--scenarios", "random", "--sizes", "100", "--out", out)
     return one_line_error(r, 2, "not across 2 MPI ranks") or (os.path.exists(out) and f"{out} was made")
 
 
@@ -173,8 +260,8 @@ def test_no_mpi_refuses_copies(exe, tmp):
     return one_line_error(r, 2, "built without MPI") or (os.path.exists(out) and f"{out} was made")
 
 
-WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_bad_input, test_one_process_commands,
-            test_other_build, test_rank_dies]
+WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_run_split, test_run_split_threads,
+            test_run_refuses, test_bad_input, test_one_process_commands, test_other_build, test_rank_dies]
 WITHOUT_MPI = [test_no_mpi_refuses_copies]
 
 
