@@ -112,9 +112,8 @@ std::string why_not_split(const Model& model) {
   const Controller& c = model.controller();
   if (!c.splits_across_ranks())
     return "controller " + std::string(c.name()) +
-           " cannot run split across processes yet: an agent's velocity reads the velocity its nearest agent is "
-           "given in the same step, a chain that crosses the processes' borders (docs/scale-out.md); orca, cbf-qp, "
-           "apf, gradient and lbf-paper can";
+           " with neighbor_velocity simultaneous cannot run split across processes yet: it solves every agent "
+           "in one serial order (docs/scale-out.md); its default (previous), and every other controller, can";
   if (s.integrator == "rk45") return "integrator rk45 cannot run split across processes yet (its stages evaluate the controller again); use euler";
   if (!s.events.empty()) return "a scenario with events cannot run split across processes yet";
   return {};
@@ -166,7 +165,9 @@ class SplitRun {
   std::size_t d() const { return static_cast<std::size_t>(dim_); }
   bool owned(std::size_t i) const { return owner_[i] == me_; }
   void start();
-  void pack_row(ByteWriter& w, std::size_t i, bool with_memory) const;
+  void pack_row(ByteWriter& w, std::size_t i) const;
+  double nearest_need() const;
+  double chain_need() const;
   void build(std::vector<RowRef> rows);
   std::vector<RowRef> rows_of(const std::vector<std::string>& from, bool ghosts) const;
   void redistribute(bool migrate);
@@ -199,6 +200,7 @@ class SplitRun {
   Tally tally_;             ///< of the state last evaluated, over every process
   std::int64_t barrier_increases_ = 0;
   SplitStats stats_;
+  bool chains_ = false;     ///< the controller solves agents after their nearest (lbf)
 };
 
 template <class T>
@@ -226,7 +228,7 @@ std::vector<std::string> SplitRun::exchange(const std::vector<ByteWriter>& out) 
 // A row: its length, id, then the model's rows (start, goal, radius, limit, waypoints, route,
 // as the world has them), the state's (each with a byte saying whether the array is kept),
 // x_k after an unchecked step (for the metrics within it), and the controller's memory.
-void SplitRun::pack_row(ByteWriter& w, std::size_t i, bool with_memory) const {
+void SplitRun::pack_row(ByteWriter& w, std::size_t i) const {
   ByteWriter row;
   const Scenario& s = local_.scenario();
   const std::size_t dim = d();
@@ -250,7 +252,8 @@ void SplitRun::pack_row(ByteWriter& w, std::size_t i, bool with_memory) const {
   const Workspace::Impl& wi = const_cast<Workspace&>(ws_).impl();
   row.scalar(static_cast<std::uint8_t>(wi.within_step));
   if (wi.within_step) row.raw(&wi.x_new[i * dim], dim);
-  const std::string memory = with_memory && st_.controller.get() ? st_.controller.get()->save_agent(i) : std::string();
+  // a ghost's too: a ghost solved for a chain of nearest agents (lbf) reads it
+  const std::string memory = st_.controller.get() ? st_.controller.get()->save_agent(i) : std::string();
   row.scalar(static_cast<std::uint32_t>(memory.size()));
   row.out.append(memory);
   w.scalar(static_cast<std::uint32_t>(row.out.size()));
@@ -354,7 +357,7 @@ void SplitRun::redistribute(bool migrate) {
   if (migrate) {
     std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
     for (std::size_t i = 0; i < st_.id.size(); ++i)
-      if (owned(i)) pack_row(out[static_cast<std::size_t>(owner_of(boxes_, &st_.x[i * dim], dim_))], i, true);
+      if (owned(i)) pack_row(out[static_cast<std::size_t>(owner_of(boxes_, &st_.x[i * dim], dim_))], i);
     const std::vector<std::string> from = exchange(out);
     build(rows_of(from, false));
   }
@@ -362,10 +365,10 @@ void SplitRun::redistribute(bool migrate) {
   ByteWriter mine;
   for (std::size_t i = 0; i < st_.id.size(); ++i) {
     if (!owned(i)) continue;
-    pack_row(mine, i, true);
+    pack_row(mine, i);
     for (int r = 0; r < K_; ++r)
       if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(&st_.x[i * dim], dim_) <= halo_)
-        pack_row(out[static_cast<std::size_t>(r)], i, false);
+        pack_row(out[static_cast<std::size_t>(r)], i);
   }
   const std::vector<std::string> from = exchange(out);
   std::vector<RowRef> rows = rows_of(from, true);
@@ -399,6 +402,63 @@ void SplitRun::share_velocities() {
   }
 }
 
+// The halo this process needs at the state sensed: agent i's nearest is exact if the ball of
+// its distance (and the radius spread, for its pair of least clearance) lies within the box
+// grown by the halo, i.e. distance + spread - depth_i <= w.
+double SplitRun::nearest_need() const {
+  const double spread = world_.radius_spread();
+  const Box& box = boxes_[static_cast<std::size_t>(me_)];
+  double need = 0.0;
+  for (std::size_t i = 0; i < st_.id.size(); ++i)
+    if (owned(i)) need = std::max(need, st_.neighborhood.distance[i] + spread - box.depth(&st_.x[i * d()], dim_));
+  return need;
+}
+
+// The same for a controller that solves an agent after its nearest (lbf): every agent of an
+// owned agent's chain of nearest agents is solved here, so each must have its nearest and its
+// neighbours within the halo: a ghost j at distance b_j from the box needs
+// b_j + max(neighbour range, its nearest's distance + spread). The chain is walked once per
+// agent (need_of keeps each agent's answer); a mutual pair ends it.
+double SplitRun::chain_need() const {
+  const Scenario& s = local_.scenario();
+  const std::size_t n = st_.id.size();
+  const double spread = world_.radius_spread();
+  const Box& box = boxes_[static_cast<std::size_t>(me_)];
+  auto own = [&](std::size_t j) {
+    const double dj = st_.neighborhood.distance[j] + spread;
+    return owned(j) ? dj - box.depth(&st_.x[j * d()], dim_) : box.distance(&st_.x[j * d()], dim_) + std::max(base_, dj);
+  };
+  auto next = [&](std::size_t j) {  // the agent j is solved after, n if none
+    const std::size_t k = barrier_neighbor(s, st_, st_.neighborhood, j).j;
+    return k < n && !st_.arrived[k] ? k : n;
+  };
+  constexpr double kUnknown = -kInf;
+  std::vector<double> need_of(n, kUnknown);
+  std::vector<std::size_t> path;
+  std::vector<std::uint8_t> on_path(n, 0);
+  double most = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!owned(i) || st_.arrived[i]) continue;
+    path.clear();
+    std::size_t j = i;
+    while (j < n && need_of[j] == kUnknown && !on_path[j]) {
+      on_path[j] = 1;
+      path.push_back(j);
+      j = next(j);
+    }
+    double running = j < n && need_of[j] != kUnknown ? need_of[j] : 0.0;
+    if (j < n && on_path[j])  // a cycle (a mutual pair): each of its agents needs all of it
+      for (auto it = std::find(path.begin(), path.end(), j); it != path.end(); ++it) running = std::max(running, own(*it));
+    for (auto it = path.rbegin(); it != path.rend(); ++it) {
+      running = std::max(running, own(*it));
+      need_of[*it] = running;
+      on_path[*it] = 0;
+    }
+    most = std::max(most, need_of[i]);
+  }
+  return most;
+}
+
 // The state at x evaluated as one process would (sense, control), the ghosts' velocities from
 // their owners, and what the stop checks need from every process. The halo is deepened (and
 // the state evaluated again, its counters as before) where an agent's nearest could lie beyond
@@ -407,7 +467,6 @@ void SplitRun::evaluate() {
   Workspace::Impl& wi = ws_.impl();
   const Scenario& s = local_.scenario();
   const std::size_t dim = d();
-  const double spread = world_.radius_spread();
   for (;;) {
     const State before_counts = [&] {
       State b;
@@ -423,14 +482,7 @@ void SplitRun::evaluate() {
       wi.within_step = within_step;
     };
     sense(local_, st_, wi);
-    // the nearest of agent i is exact if the ball of its distance (and the radius spread, for
-    // the pair of least clearance) lies within the box grown by the halo
-    double need = 0.0;
-    if (st_.id.size() < N_)
-      for (std::size_t i = 0; i < st_.id.size(); ++i)
-        if (owned(i))
-          need = std::max(need, st_.neighborhood.distance[i] + spread -
-                                    boxes_[static_cast<std::size_t>(me_)].depth(&st_.x[i * dim], dim_));
+    const double need = st_.id.size() == N_ ? 0.0 : chains_ ? chain_need() : nearest_need();
     double most = 0.0;
     for (const double v : allgather(need)) most = std::max(most, v);
     if (most > halo_) {
@@ -568,7 +620,8 @@ void SplitRun::start() {
   boxes_ = bisect(dim_, w.start, K_);
   reach_ = w.params.d_c + 2.0 * world_.largest_excess();
   const double range = world_.controller().interaction_range(w);
-  base_ = std::max(reach_, std::isfinite(range) ? range : 0.0);
+  base_ = std::max(reach_, std::isfinite(range) ? range : world_.controller().neighbour_range(w));
+  chains_ = world_.controller().solves_after_nearest();
   // the longest step the limits allow, when every agent has one (else the first evaluation finds it)
   double v_max = 0.0;
   bool limited = true;

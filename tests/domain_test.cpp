@@ -181,14 +181,24 @@ TEST(SplitRun, ObstaclesRadiiAndRoutes) {
   expect_split_as_one("rvo2-roadmap", "orca", 2, {"t_end=3"});
 }
 
+// lbf solves an agent after its nearest: the chains that cross a border are solved on both
+// sides, each ghost of a chain with its neighbours and memory
+TEST(SplitRun, LbfChainsAcrossTheBorders) {
+  expect_split_as_one("random-200", "lbf", 3, {"t_end=3"});
+  expect_split_as_one("random-200", "lbf", 4, {"t_end=3", "max_speed=5"});
+  expect_split_as_one("random-100", "lbf", 2, {"t_end=2", "dimension=3"});
+  expect_split_as_one("pillars-60", "lbf", 3, {"t_end=3"});
+}
+
 TEST(SplitRun, RefusesWhatCannotSplit) {
-  EXPECT_NE(split::why_not_split(Model(scenario_of("random-20", {}), "lbf")).find("cannot run split"), std::string::npos);
+  const Model serial(scenario_of("random-20", {"neighbor_velocity=simultaneous"}), "lbf-paper");
+  EXPECT_NE(split::why_not_split(serial).find("cannot run split"), std::string::npos);
   EXPECT_NE(split::why_not_split(Model(scenario_of("random-20", {"integrator=rk45"}), "orca")).find("rk45"),
             std::string::npos);
   EXPECT_EQ(split::why_not_split(Model(scenario_of("random-20", {}), "orca")), "");
   Hub hub(1);
   ThreadComm comm(hub, 0);
-  EXPECT_THROW(split::run_split(Model(scenario_of("random-20", {}), "lbf"), comm, {}), InputError);
+  EXPECT_THROW(split::run_split(serial, comm, {}), InputError);
 }
 
 }  // namespace

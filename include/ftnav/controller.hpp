@@ -42,8 +42,9 @@ struct ControlInput {
   /// (N x dimension) the caller's nominal velocities [m/s] (State::nominal); empty: none given.
   std::span<const double> nominal = {};
   /// (N) 1 for a ghost: an agent another process steps (a run split across MPI ranks,
-  /// docs/scale-out.md). A controller writes no velocity for it, counts nothing for it and
-  /// leaves its memory as it is; it still reads it as a neighbour. Empty: none.
+  /// docs/scale-out.md), here to be read as a neighbour. A controller counts nothing for it
+  /// and need not solve it (its velocity comes from its own process), unless agents solved
+  /// after it read its velocity (solves_after_nearest). Empty: none.
   std::span<const std::uint8_t> ghost = {};
   bool is_ghost(std::size_t i) const { return !ghost.empty() && ghost[i]; }
 };
@@ -66,10 +67,18 @@ class Controller {
   /// lbf-paper, gradient). A run split across machines needs this deep a halo beside the
   /// longest step (docs/scale-out.md).
   virtual double interaction_range(const Scenario&) const { return std::numeric_limits<double>::infinity(); }
-  /// Whether a run split across processes can step it (docs/scale-out.md): each velocity reads
-  /// the kinetic agents within interaction_range and, wherever it is, the nearest agent (which
-  /// the processes find exactly), and nothing else of other agents: not the velocity another
-  /// agent is given in the same step (lbf's chains, lbf-paper's `simultaneous`).
+  /// For an unbounded interaction_range (the nearest agent, wherever it is): how far the rest
+  /// of what an agent's velocity reads reaches [m] (lbf's clearance rows). A run split across
+  /// processes holds this much around every agent it must solve exactly.
+  virtual double neighbour_range(const Scenario&) const { return 0.0; }
+  /// True if v_i reads the velocity its nearest agent is given in the same step (lbf's
+  /// default, neighbor_velocity "simultaneous": a chain of nearest agents solved in order). A
+  /// ghost is then solved too, for the agents solved after it; it is counted by its own process.
+  virtual bool solves_after_nearest() const { return false; }
+  /// Whether a run split across processes can step it (docs/scale-out.md): v_i reads the
+  /// kinetic agents within interaction_range (or neighbour_range), its nearest agent and, with
+  /// solves_after_nearest(), the chain of nearest agents, which the processes hold exactly.
+  /// Not lbf-paper's `simultaneous` (a serial solve by its own order).
   virtual bool splits_across_ranks() const { return true; }
   /// The workspace of one run of this controller on `scenario`; nullptr if it needs none.
   virtual std::unique_ptr<ControllerWorkspace> make_workspace(const Scenario&) const { return nullptr; }

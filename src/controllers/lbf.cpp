@@ -86,6 +86,8 @@ struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   std::vector<double> progress_rate;      ///< (N) [m/s] each agent's approach to its goal in its window so far
   void remap_agents(std::span<const std::size_t> old_slot) override { remap_memory(memory, old_slot); }
   void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
+  std::string save_agent(std::size_t i) const override { return save_memory(memory, i); }
+  void load_agent(std::size_t i, std::string_view bytes) override { load_memory(memory, i, bytes); }
   std::vector<NeighborTask> tasks;
   std::vector<std::uint8_t> order_state;
   std::vector<std::uint32_t> order_stack;
@@ -105,7 +107,11 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     uniform_ = s.default_radii();
   }
   std::string_view name() const override { return "lbf"; }
-  bool splits_across_ranks() const override { return false; }  // an agent is solved after its nearest
+  bool solves_after_nearest() const override { return o_.simultaneous; }
+  double neighbour_range(const Scenario& s) const override {
+    // the clearance rows' neighbours and the contacts of a detour (detour_turn)
+    return std::max(o_.clearance_radius, s.params.d_c * (1.0 + kTight)) + 2.0 * excess_;
+  }
   bool uses_barrier() const override { return true; }
   bool certified_by_default() const override { return true; }
   // ControllerImpl calls it with the scenario's dimension
@@ -133,9 +139,13 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     for (std::size_t l = 0; l + 1 < w.level_start.size(); ++l) {
       parallel_for(w.level_start[l + 1] - w.level_start[l], [&](std::size_t q) {
         const NeighborTask& t = w.tasks[w.level_start[l] + q];
-        ControlStats& st = w.thread_stats.mine();
+        // a ghost (a run split across processes) is solved, for the agents solved after it,
+        // and counted by its own process
+        ControlStats ghost_stats;
+        ControlStats& st = in.is_ghost(t.i) ? ghost_stats : w.thread_stats.mine();
+        ControlStats& st_j = t.j < n && in.is_ghost(t.j) ? ghost_stats : w.thread_stats.mine();
         if (t.kind == NeighborTask::kPair && o_.simultaneous) {
-          solve_pair<D>(in, memory, t.i, t.j, v, st);
+          solve_pair<D>(in, memory, t.i, t.j, v, st, st_j);
           return;
         }
         // v_j: 0 for static/arrived, the value just computed (simultaneous), or last step's
@@ -146,7 +156,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         solve_single<D>(in, memory, t.i, t.j, v_j, v, st);
         if (t.kind == NeighborTask::kPair) {  // previous-step model: the pair's second agent too
           const Vec<D> v_i = in.state.arrived[t.i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(in.state.v.data(), t.i));
-          solve_single<D>(in, memory, t.j, t.i, v_i, v, st);
+          solve_single<D>(in, memory, t.j, t.i, v_i, v, st_j);
         }
       });
     }
@@ -424,8 +434,9 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   }
 
   template <int D>
+  // stats counts what is i's (and the pair's), stats_j what is j's: the same in one process
   void solve_pair(const ControlInput& in, const std::vector<Memory>& memory, std::size_t i, std::size_t j,
-                  std::span<double> v, ControlStats& stats) const {
+                  std::span<double> v, ControlStats& stats, ControlStats& stats_j) const {
     const Vec<D> x_i = row<D>(in.state.x.data(), i), x_j = row<D>(in.state.x.data(), j);
     Rows<D> ri = rows_of<D>(in, memory[i], i, j, x_j), rj = rows_of<D>(in, memory[j], j, i, x_i);
     Vec<D> cai[kCrowd], caj[kCrowd];
@@ -485,14 +496,15 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         // level 2 is the pair's clearance and crowd rows, which w = 0 always meets
         if (!ok) w.setZero();
         if (ok && slowed) {
-          stats.speed_limited += 2;  // both agents' velocities move to the limit together
+          ++stats.speed_limited;  // both agents' velocities move to the limit together
+          ++stats_j.speed_limited;
           if (!held) ++stats.barrier_relaxed;
         }
         break;
       }
     }
     count_level(level, detour, stats);  // once for each agent of the pair
-    count_level(level, detour, stats);
+    count_level(level, detour, stats_j);
     row<D>(v.data(), i) = w.template head<D>();
     row<D>(v.data(), j) = w.template tail<D>();
     if (ri.b.e2 == 0.0) row<D>(v.data(), i).setZero();
@@ -593,9 +605,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     for (std::size_t i = 0; i < n; ++i) {
       Memory& m = memory[i];
       const double err = error(i);
+      // a ghost's memory moves on as its own process's does; its counts are that process's
+      ControlStats ghost_stats;
+      ControlStats& counts = in.is_ghost(i) ? ghost_stats : stats;
       if (in.state.arrived[i]) {
         if (m.detoured) {
-          ++stats.deadlocks_resolved;
+          ++counts.deadlocks_resolved;
           m.detoured = false;
         }
         continue;
@@ -624,14 +639,14 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         m.detour_until = t + o_.deadlock_window;
         m.detour_left = o_.deadlock_window;
       } else if (progressed && m.detoured && m.detour_left == 0.0) {
-        ++stats.deadlocks_resolved;
+        ++counts.deadlocks_resolved;
         m.detoured = false;
       } else if (yielding && m.detour_left == 0.0 && m.yield_windows < kYieldWindows) {
         ++m.yield_windows;
       } else if (!progressed && m.detour_left == 0.0) {
         // the last detour ran out without freeing it: the next goes round the other way
         if (m.detoured) m.sense = -m.sense;
-        ++stats.deadlocks_detected;
+        ++counts.deadlocks_detected;
         m.detoured = true;
         m.detour_until = t + o_.deadlock_window;
         m.detour_left = o_.deadlock_window;

@@ -126,10 +126,13 @@ def differing_file(a, b):
 # One run split across K ranks (docs/scale-out.md): every file as one process writes it.
 # (scenario, controller, ranks, --set values): the issue's cases, shortened in time
 SPLIT_CASES = [
+    ("random-2000", "lbf", (1, 2, 3, 4), ["t_end=0.6"]),
     ("random-2000", "orca", (1, 2, 3, 4), ["t_end=0.6"]),
     ("random-2000", "cbf-qp", (1, 2, 3, 4), ["t_end=0.6"]),
+    ("circle-1000", "lbf", (2, 3, 4), ["t_end=0.8"]),
     ("circle-1000", "orca", (2, 3, 4), ["t_end=0.8"]),
     ("circle-1000", "cbf-qp", (2, 4), ["t_end=0.8"]),
+    ("random-500", "lbf", (2, 3, 4), ["dimension=3", "t_end=2"]),
     ("random-500", "orca", (1, 2, 3, 4), ["dimension=3", "t_end=2"]),
     ("random-500", "cbf-qp", (2, 3), ["dimension=3", "t_end=2"]),
     ("random-200", "lbf-paper", (2, 3), ["t_end=2"]),
@@ -141,7 +144,7 @@ SPLIT_CASES = [
     ("random-200", "orca", (2, 4), ["certified=true", "t_end=3"]),  # 12091 rejected steps, halved everywhere
     ("random-100", "lbf-paper", (3, 4), ["certified=true", "t_end=1"]),  # 5040
 ] + [(f"random-200-{seed}", c, (1 + seed % 4,), ["R=98", "t_end=6"])  # dense-200, seeds 1-10
-     for seed in range(1, 11) for c in ("orca", "cbf-qp")]
+     for seed in range(1, 11) for c in ("lbf", "orca", "cbf-qp")]
 
 
 def check_split(exe, tmp, scenario, controller, ranks, sets, extra=()):
@@ -180,10 +183,11 @@ def test_run_split_threads(exe, tmp):
 
 
 def test_run_refuses(exe, tmp):
-    """a controller that cannot split yet (lbf: chains of nearest agents): one line, exit 2,
-    nothing written"""
-    out = os.path.join(tmp, "lbf")
-    r = mpirun(2, exe, "run", "random-20", "--controller", "lbf", "--out", out)
+    """a controller that cannot split yet (lbf-paper solving every agent in one serial order):
+    one line, exit 2, nothing written"""
+    out = os.path.join(tmp, "serial")
+    r = mpirun(2, exe, "run", "random-20", "--controller", "lbf-paper", "--set", "neighbor_velocity=simultaneous",
+               "--out", out)
     return one_line_error(r, 2, "cannot run split across processes yet") or (os.path.exists(out) and f"{out} was made")
 
 
