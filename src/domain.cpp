@@ -124,14 +124,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // Every per-agent array of a State that travels with its agent: all but the neighbourhood's
-// (found anew at every evaluation) and the id (a row's first field).
+// (found anew at every evaluation), the id and the position (a row's first fields).
 template <class F>
 void moved_arrays(State& st, std::size_t dim, F&& f) {
   for_each_agent_array(st, dim, [&](auto& v, std::size_t width) {
     using T = typename std::decay_t<decltype(v)>::value_type;
     const void* p = &v;
     if constexpr (!std::is_same_v<T, ObstacleContact>)
-      if (p != &st.id && p != &st.neighborhood.nearest && p != &st.neighborhood.distance) f(v, width);
+      if (p != &st.id && p != &st.x && p != &st.neighborhood.nearest && p != &st.neighborhood.distance) f(v, width);
   });
 }
 
@@ -140,6 +140,7 @@ struct RowRef {
   std::uint64_t id;
   std::string_view bytes;  ///< the row after its length
   int owner;               ///< the rank that owns the agent
+  double x[3];             ///< its position [m]
 };
 
 // What the processes learn of each other after the control stage (one allgather).
@@ -233,6 +234,7 @@ void SplitRun::pack_row(ByteWriter& w, std::size_t i) const {
   const Scenario& s = local_.scenario();
   const std::size_t dim = d();
   row.scalar(st_.id[i]);
+  row.raw(&st_.x[i * dim], dim);
   row.raw(&s.start[i * dim], dim);
   row.raw(&s.goal[i * dim], dim);
   if (!ws().radius.empty()) row.scalar(s.radius[i]);
@@ -268,22 +270,36 @@ std::vector<RowRef> SplitRun::rows_of(const std::vector<std::string>& from, bool
       const auto len = in.get<std::uint32_t>();
       if (len < sizeof(std::uint64_t) || len > in.in.size()) throw IoError("split run: a truncated agent row from rank " + std::to_string(r));
       const std::string_view bytes = in.in.substr(0, len);
-      std::uint64_t id;
-      std::memcpy(&id, bytes.data(), sizeof id);
-      rows.push_back({id, bytes, ghosts ? static_cast<int>(r) : me_});
+      RowRef row{0, bytes, ghosts ? static_cast<int>(r) : me_, {0.0, 0.0, 0.0}};
+      ByteReader head{bytes, "split run: agent row"};
+      row.id = head.get<std::uint64_t>();
+      head.raw(row.x, d());
+      rows.push_back(row);
       in.in.remove_prefix(len);
     }
   }
   return rows;
 }
 
-// The local model and state made anew from rows (this process's agents and its ghosts): slots
-// by id, every scalar of the run's record kept.
+// The local model and state made anew from rows (this process's agents and its ghosts), every
+// scalar of the run's record kept. Slots along a Morton curve of the positions (results do not
+// depend on the slots, src/renumber.hpp; the step's loops run faster on agents near in memory).
 // Over 80 lines: the model's rows, the state's and the workspace's are filled in one pass over
 // the rows, each in the order pack_row wrote it.
 void SplitRun::build(std::vector<RowRef> rows) {
-  std::sort(rows.begin(), rows.end(), [](const RowRef& a, const RowRef& b) { return a.id < b.id; });
   const std::size_t n = rows.size(), dim = d();
+  {
+    std::vector<double> x(n * dim);
+    std::vector<std::uint64_t> id(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      id[q] = rows[q].id;
+      for (std::size_t k = 0; k < dim; ++k) x[q * dim + k] = rows[q].x[k];
+    }
+    const std::vector<std::size_t> order = morton_order(dim_, x, id);
+    std::vector<RowRef> sorted(n);
+    for (std::size_t q = 0; q < n; ++q) sorted[q] = rows[order[q]];
+    rows.swap(sorted);
+  }
   Scenario& s = ModelEdit::scenario(local_);
   for (auto* v : {&s.start, &s.goal, &s.radius, &s.max_speed, &s.waypoints, &s.route}) v->clear();
   s.waypoint_start.assign(ws().waypoint_start.empty() ? 0 : 1, 0);
@@ -309,6 +325,7 @@ void SplitRun::build(std::vector<RowRef> rows) {
       v.resize(v.size() + count);
       in.raw(v.data() + v.size() - count, count);
     };
+    grow(ns.x, dim);
     grow(s.start, dim);
     grow(s.goal, dim);
     if (!ws().radius.empty()) grow(s.radius, 1);
@@ -657,7 +674,7 @@ void SplitRun::start() {
 }
 
 // which owned slots' velocities go to which process after each control stage, and which
-// ghost slots take them: both ends list them by id
+// ghost slots take them: both ends list them by id (the slots are in their own order)
 void SplitRun::index_shares() {
   const std::size_t n = owner_.size(), dim = d();
   Workspace::Impl& wi = ws_.impl();
@@ -674,6 +691,9 @@ void SplitRun::index_shares() {
       if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(&st_.x[q * dim], dim_) <= halo_)
         share_to_[static_cast<std::size_t>(r)].push_back(q);
   }
+  auto by_id = [&](std::size_t a, std::size_t b) { return st_.id[a] < st_.id[b]; };
+  for (auto* lists : {&share_to_, &share_from_})
+    for (auto& l : *lists) std::sort(l.begin(), l.end(), by_id);
 }
 
 // The frame of the state at rank 0, in id order, for its recorder (if due).
@@ -710,11 +730,13 @@ void SplitRun::record(std::int64_t& last, bool final) {
 
 // Every process's part of the summary, joined at rank 0 as one process would give it.
 Summary SplitRun::finish() {
-  Summary part = summarize(local_, st_);
-  std::erase_if(part.per_agent, [&](const AgentOutcome& a) {
-    const auto it = std::lower_bound(st_.id.begin(), st_.id.end(), a.id);
-    return !owned(static_cast<std::size_t>(it - st_.id.begin()));
-  });
+  Summary part = summarize(local_, st_);  // per_agent by id
+  std::vector<std::uint64_t> mine;
+  for (std::size_t i = 0; i < st_.id.size(); ++i)
+    if (owned(i)) mine.push_back(st_.id[i]);
+  std::sort(mine.begin(), mine.end());
+  std::erase_if(part.per_agent,
+                [&](const AgentOutcome& a) { return !std::binary_search(mine.begin(), mine.end(), a.id); });
   const std::vector<std::string> parts = comm_.gather(pack(part));
   if (me_ != 0) return part;
   Summary s = part;
@@ -767,7 +789,15 @@ Summary SplitRun::run(SplitStats* stats) {
   record(last, true);
   st_.wall_seconds = elapsed();
   stats_.halo = halo_;
-  if (stats) *stats = stats_;
+  stats_.steps = st_.steps;
+  if (stats) {  // the busiest process's figures
+    *stats = stats_;
+    for (const SplitStats& o : allgather(stats_)) {
+      stats->owned_max = std::max(stats->owned_max, o.owned_max);
+      stats->ghosts_max = std::max(stats->ghosts_max, o.ghosts_max);
+      stats->bytes_sent = std::max(stats->bytes_sent, o.bytes_sent);
+    }
+  }
   return finish();
 }
 

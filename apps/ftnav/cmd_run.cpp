@@ -155,6 +155,7 @@ void run_across_ranks(const RunArgs& a, const Model& model, const std::filesyste
   o.recorder = out ? out->recorder() : nullptr;
   o.interrupt = &interrupt_requested;
   Summary summary;
+  split::SplitStats stats;
   {
     std::optional<Progress> progress;
     if (out) progress.emplace(!a.quiet, *out);
@@ -162,11 +163,18 @@ void run_across_ranks(const RunArgs& a, const Model& model, const std::filesyste
       o.progress = [&](double t, std::size_t arrived, double min_now) {
         progress->report(t, model.scenario().params.t_end, arrived, model.scenario().N(), min_now);
       };
-    summary = split::run_split(model, cluster::comm(), o);
+    summary = split::run_split(model, cluster::comm(), o, &stats);
   }
   if (w.rank != 0) return;
   out->close(summary);
-  if (!a.quiet) print_result(summary, dir);
+  if (!a.quiet) {
+    print_result(summary, dir);
+    const double steps = static_cast<double>(std::max<std::int64_t>(stats.steps, 1));
+    std::cout << "  split over " << w.size << " ranks: halo " << stats.halo << " m, at most " << stats.owned_max
+              << " agents and " << stats.ghosts_max << " ghosts on a rank, "
+              << human_bytes(static_cast<std::uint64_t>(static_cast<double>(stats.bytes_sent) / steps))
+              << " sent a step by the busiest rank\n";
+  }
   if (summary.interrupted) {
     std::cout.flush();
     std::exit(128 + interrupt_signal);

@@ -51,18 +51,20 @@ struct SplitOptions {
   const std::atomic<bool>* interrupt = nullptr;  ///< stops the run at the next state when set on any rank
 };
 
-/// What a split run measured of itself (docs/scale-out.md).
+/// What a split run measured of itself (docs/scale-out.md): the busiest process's figures.
 struct SplitStats {
+  std::int64_t steps = 0;           ///< steps taken
   double halo = 0.0;                ///< the halo depth w at the end [m]
   std::size_t owned_max = 0;        ///< the most agents a process owned at a step
   std::size_t ghosts_max = 0;       ///< the most ghosts a process held at a step
-  std::uint64_t bytes_sent = 0;     ///< bytes this process sent in exchanges, in all
+  std::uint64_t bytes_sent = 0;     ///< bytes a process sent to the others in exchanges, in all
   std::int64_t deepened = 0;        ///< times the halo was deepened and a state evaluated again
 };
 
 /// Runs `model` to its end across the processes of comm; every process calls it with the same
 /// model. Returns, at rank 0, the run's summary as one process gives it (but the wall time);
 /// at the others a summary of their last agents only. Throws InputError if why_not_split().
+/// `stats` (every process alike, or none) gets the busiest process's figures.
 Summary run_split(const Model& model, Comm& comm, const SplitOptions& options, SplitStats* stats = nullptr);
 
 }  // namespace ftnav::split
