@@ -367,34 +367,36 @@ void SplitRun::build(std::vector<RowRef> rows) {
 }
 
 // After a commit (migrate): every agent goes to the process whose box holds it, with its
-// memory; then every process sends its agents' ghosts to the processes whose boxes lie within
-// the halo. Without migrate (a deeper halo at the same state) only the ghosts are sent anew.
+// memory; then every process sends its agents' rows on as ghosts to the processes whose boxes
+// lie within the halo. Without migrate (a deeper halo at the same state) only the ghosts are
+// sent anew. Each owned agent is packed once; its row travels as it is.
 void SplitRun::redistribute(bool migrate) {
   const std::size_t dim = d();
-  if (migrate) {
-    std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
-    for (std::size_t i = 0; i < st_.id.size(); ++i)
-      if (owned(i)) pack_row(out[static_cast<std::size_t>(owner_of(boxes_, &st_.x[i * dim], dim_))], i);
-    const std::vector<std::string> from = exchange(out);
-    build(rows_of(from, false));
-  }
-  std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
+  std::vector<ByteWriter> moving(static_cast<std::size_t>(K_));
   ByteWriter mine;
   for (std::size_t i = 0; i < st_.id.size(); ++i) {
     if (!owned(i)) continue;
-    pack_row(mine, i);
-    for (int r = 0; r < K_; ++r)
-      if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(&st_.x[i * dim], dim_) <= halo_)
-        pack_row(out[static_cast<std::size_t>(r)], i);
+    const int to = migrate ? owner_of(boxes_, &st_.x[i * dim], dim_) : me_;
+    pack_row(to == me_ ? mine : moving[static_cast<std::size_t>(to)], i);
   }
+  const std::vector<std::string> arrived = migrate ? exchange(moving) : std::vector<std::string>{};
+  const std::vector<std::string> kept = {std::move(mine.out)};
+  std::vector<RowRef> rows = rows_of(kept, false);
+  const std::vector<RowRef> came = rows_of(arrived, false);
+  rows.insert(rows.end(), came.begin(), came.end());
+  std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
+  for (const RowRef& row : rows)
+    for (int r = 0; r < K_; ++r)
+      if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(row.x, dim_) <= halo_) {
+        ByteWriter& w = out[static_cast<std::size_t>(r)];
+        w.scalar(static_cast<std::uint32_t>(row.bytes.size()));
+        w.out.append(row.bytes);
+      }
   const std::vector<std::string> from = exchange(out);
-  std::vector<RowRef> rows = rows_of(from, true);
-  const std::vector<std::string> own = {mine.out};
-  const std::vector<RowRef> kept = rows_of(own, false);
-  rows.insert(rows.end(), kept.begin(), kept.end());
+  const std::vector<RowRef> ghosts = rows_of(from, true);
+  const std::size_t owned_now = rows.size();
+  rows.insert(rows.end(), ghosts.begin(), ghosts.end());
   build(std::move(rows));
-  std::size_t owned_now = 0;
-  for (std::size_t i = 0; i < owner_.size(); ++i) owned_now += owned(i);
   stats_.owned_max = std::max(stats_.owned_max, owned_now);
   stats_.ghosts_max = std::max(stats_.ghosts_max, owner_.size() - owned_now);
 }
