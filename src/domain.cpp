@@ -243,7 +243,7 @@ void SplitRun::pack_row(ByteWriter& w, std::size_t i) const {
     if (start.empty()) return;
     const std::uint32_t n = start[i + 1] - start[i];
     row.scalar(n);
-    row.raw(&data[start[i] * dim], n * dim);
+    row.raw(data.data() + start[i] * dim, n * dim);
   };
   points(s.waypoint_start, s.waypoints);
   points(s.route_start, s.route);

@@ -154,6 +154,7 @@ void run_across_ranks(const RunArgs& a, const Model& model, const std::filesyste
   o.record_every = every;
   o.recorder = out ? out->recorder() : nullptr;
   o.interrupt = &interrupt_requested;
+  const cluster::JobGuard job;  // a rank that dies ends every rank: one line, exit 1
   Summary summary;
   split::SplitStats stats;
   {

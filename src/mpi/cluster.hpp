@@ -37,6 +37,21 @@ const World& world();
 /// MPI, a world of one talking to itself.
 split::Comm& comm();
 
+/// While it lives (a run split across the ranks), SIGTERM, which mpirun sends every rank when
+/// one dies or it is stopped, ends this rank at once: rank 0 says so in one line, temporary files
+/// are removed, exit 1. Nothing in a world of one.
+class JobGuard {
+ public:
+  JobGuard();
+  ~JobGuard();
+  JobGuard(const JobGuard&) = delete;
+  JobGuard& operator=(const JobGuard&) = delete;
+
+ private:
+  void (*before_)(int) = nullptr;  ///< the handler before
+  bool installed_ = false;
+};
+
 /// Ends MPI (once every rank has finished its command). Nothing without MPI.
 void stop();
 

@@ -275,15 +275,21 @@ std::vector<CaseResult> coordinate(Coordinator& c, unsigned jobs, std::size_t re
   return c.finish();
 }
 
-// Rank 0 while a suite runs: when a rank dies, mpirun ends the others with SIGTERM; the one line
-// that says so, no temporary file left (remove_temporary_files) and exit 1. Async-signal-safe.
+// While a suite or a split run goes on: when a rank dies, mpirun ends the others with SIGTERM;
+// rank 0 says so in one line (g_job_line), no temporary file is left (remove_temporary_files)
+// and the rank exits 1. Async-signal-safe.
+const char* g_job_line = "";
+std::size_t g_job_line_size = 0;
 extern "C" void on_job_ended(int) {
   remove_temporary_files();
-  static const char kLine[] =
-      "error: MPI: the job ended before the suite did (a rank died, or mpirun was stopped); nothing was written\n";
-  (void)!::write(STDERR_FILENO, kLine, sizeof kLine - 1);
+  if (g_world.rank == 0) (void)!::write(STDERR_FILENO, g_job_line, g_job_line_size);
   std::_Exit(1);
 }
+const char kSuiteLine[] =
+    "error: MPI: the job ended before the suite did (a rank died, or mpirun was stopped); nothing was written\n";
+const char kRunLine[] =
+    "error: MPI: the job ended before the run did (a rank died, or mpirun was stopped); the run directory has no "
+    "run.json\n";
 
 // The threads a rank takes by default: the machine's cores shared by its ranks, and no more than
 // the cores it may run on (mpirun binds each rank to one core when it starts two or fewer)
@@ -389,6 +395,17 @@ split::Comm& comm() {
   return c;
 }
 
+JobGuard::JobGuard() {
+  if (!g_world.mpi || g_world.size < 2) return;
+  g_job_line = kRunLine, g_job_line_size = sizeof kRunLine - 1;
+  before_ = std::signal(SIGTERM, on_job_ended);
+  installed_ = true;
+}
+
+JobGuard::~JobGuard() {
+  if (installed_) std::signal(SIGTERM, before_);
+}
+
 void stop() {
   if (g_world.mpi) MPI_Finalize();
   g_world.mpi = false;
@@ -416,6 +433,7 @@ std::vector<CaseResult> run_suite(const std::vector<SuiteCase>& cases, const std
   std::size_t remote = 0;
   for (std::size_t r = 1; r < asked.size(); ++r) remote += asked[r];
   Coordinator c(cases, controllers, order, progress);
+  g_job_line = kSuiteLine, g_job_line_size = sizeof kSuiteLine - 1;
   auto* const before = std::signal(SIGTERM, on_job_ended);
   auto results = coordinate(c, jobs, remote);
   std::signal(SIGTERM, before);

@@ -39,6 +39,9 @@ class SelfComm final : public split::Comm {
 };
 }  // namespace
 
+JobGuard::JobGuard() = default;
+JobGuard::~JobGuard() = default;
+
 split::Comm& comm() {
   static SelfComm c;
   return c;

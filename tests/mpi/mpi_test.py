@@ -221,9 +221,20 @@ def test_other_build(exe, tmp):
 def test_rank_dies(exe, tmp):
     """rank 1 killed while the suite runs: rank 0 says so in one line, nothing under a final
     name (the exit code is mpirun's: that of the rank that died)"""
+    return kill_rank_1(exe, tmp, ["suite", "random-20", "--controllers", "lbf,orca", "--jobs", "1"],
+                       "the job ended before the suite did", allowed=[])
+
+
+def test_run_rank_dies(exe, tmp):
+    """rank 1 killed while a split run goes on: the same one line from rank 0, no temporary
+    file and no run.json (scenario.json, written first, may stay: verify refuses the directory)"""
+    return kill_rank_1(exe, tmp, ["run", "random-2000", "--controller", "orca", "--record-every", "10"],
+                       "the job ended before the run did", allowed=["scenario.json"])
+
+
+def kill_rank_1(exe, tmp, command, words, allowed):
     out = os.path.join(tmp, "killed")
-    p = subprocess.Popen(["mpirun", "-q", "--oversubscribe", "-np", "2", exe, "suite", "random-20",
-                          "--controllers", "lbf,orca", "--out", out, "--quiet", "--jobs", "1"],
+    p = subprocess.Popen(["mpirun", "-q", "--oversubscribe", "-np", "2", exe, *command, "--out", out, "--quiet"],
                          env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     victim = None
     deadline = time.time() + 60
@@ -244,15 +255,15 @@ def test_rank_dies(exe, tmp):
     if victim is None:
         p.kill()
         return "rank 1 was not found"
-    time.sleep(1.0)  # well inside the suite (about 10 s)
+    time.sleep(1.0)  # well inside the run (about 10 s)
     os.kill(victim, signal.SIGKILL)
     _, err = p.communicate(timeout=120)
     lines = ftnav_lines(err)
     if p.returncode == 0:
         return "exit 0 after a rank died"
-    if len(lines) != 1 or "the job ended before the suite did" not in lines[0]:
+    if len(lines) != 1 or words not in lines[0]:
         return f"expected one line from rank 0, got: {err.splitlines()}"
-    left = os.listdir(out) if os.path.isdir(out) else []
+    left = [f for f in os.listdir(out) if f not in allowed] if os.path.isdir(out) else []
     return left and f"left in {out}: {left}"
 
 
@@ -265,7 +276,8 @@ def test_no_mpi_refuses_copies(exe, tmp):
 
 
 WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_run_split, test_run_split_threads,
-            test_run_refuses, test_bad_input, test_one_process_commands, test_other_build, test_rank_dies]
+            test_run_refuses, test_bad_input, test_one_process_commands, test_other_build, test_rank_dies,
+            test_run_rank_dies]
 WITHOUT_MPI = [test_no_mpi_refuses_copies]
 
 
