@@ -565,11 +565,7 @@ bool SplitRun::step() {
   Workspace::Impl& wi = ws_.impl();
   const Scenario& s = local_.scenario();
   const Params& p = s.params;
-  if (wi.indexed != &st_ || wi.indexed_step != st_.steps) {
-    index_agents(wi.grid, wi.grid_built, s, st_.x, st_.id);
-    wi.indexed = &st_;
-    wi.indexed_step = st_.steps;
-  }
+  ensure_indexed(s, st_, wi);
   // what a trial step found, for the message of a step that cannot be certified
   struct Found {
     std::uint8_t pair = 0, obstacle = 0, diverged = 0;

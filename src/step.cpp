@@ -270,6 +270,13 @@ void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<c
   grid.set_keys(id);
 }
 
+void ensure_indexed(const Scenario& s, const State& st, Workspace::Impl& ws) {
+  if (ws.indexed == &st && ws.indexed_step == st.steps) return;
+  index_agents(ws.grid, ws.grid_built, s, st.x, st.id);
+  ws.indexed = &st;
+  ws.indexed_step = st.steps;
+}
+
 // in the grid's cell order, which keeps the cells searched in cache
 void find_nearest(const UniformGrid& grid, Neighborhood& out) {
   parallel_for_in(grid.order(), [&](std::size_t i) {
@@ -467,12 +474,7 @@ bool take_step(const Model& model, State& st, Workspace& workspace) {
   const ScopedThreads threads(ws.threads);
   const Scenario& s = model.scenario();
   const Params& p = s.params;
-  // the grid must index this state (a workspace that served another one re-indexes)
-  if (ws.indexed != &st || ws.indexed_step != st.steps) {
-    index_agents(ws.grid, ws.grid_built, s, st.x, st.id);
-    ws.indexed = &st;
-    ws.indexed_step = st.steps;
-  }
+  ensure_indexed(s, st, ws);
   double h = p.dt;
   for (;;) {
     if (!propose(model, st, ws, h)) return false;  // diverged: stopped, state unchanged

@@ -76,6 +76,10 @@ struct Workspace::Impl {
 void index_agents(UniformGrid& grid, bool& built, const Scenario& s, std::span<const double> x,
                   std::span<const std::uint64_t> id);
 
+/// The grid indexes `st` (a workspace that served another state, or this one at another step,
+/// indexes it anew).
+void ensure_indexed(const Scenario& s, const State& st, Workspace::Impl& ws);
+
 /// The nearest agent of every kinetic agent, from a grid of all agents (exact; the nearest
 /// found before bounds the search).
 void find_nearest(const UniformGrid& grid, Neighborhood& out);
