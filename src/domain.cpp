@@ -53,7 +53,9 @@ namespace {
 void bisect_into(int dim, std::span<const double> x, std::vector<std::size_t>& idx, std::size_t begin,
                  std::size_t end, int parts, Box box, std::vector<Box>& out) {
   if (parts == 1 || end - begin < 2) {
-    for (int p = 0; p < parts; ++p) out.push_back(box);  // fewer points than parts: empty boxes repeat none
+    // fewer than two points for several parts: the first box holds them, the others the same
+    // box and no agent (owner_of takes the first)
+    for (int p = 0; p < parts; ++p) out.push_back(box);
     return;
   }
   const auto d = static_cast<std::size_t>(dim);
@@ -162,7 +164,7 @@ class SplitRun {
   Summary run(SplitStats* stats);
 
  private:
-  const Scenario& ws() const { return world_.scenario(); }
+  const Scenario& world() const { return world_.scenario(); }
   std::size_t d() const { return static_cast<std::size_t>(dim_); }
   bool owned(std::size_t i) const { return owner_[i] == me_; }
   void start();
@@ -179,7 +181,7 @@ class SplitRun {
   void index_shares();
   void record(std::int64_t& last, bool final);
   Summary finish();
-  std::vector<std::string> exchange(const std::vector<ByteWriter>& out);
+  std::vector<std::string> exchange(std::vector<ByteWriter>&& out);
   template <class T>
   std::vector<T> allgather(const T& mine);
 
@@ -192,7 +194,7 @@ class SplitRun {
   double reach_ = 0.0;   ///< [m] the largest safety distance of a pair
   double base_ = 0.0;    ///< [m] the least halo: reach_ and the controller's interaction range
   double halo_ = 0.0;    ///< [m] the halo depth w
-  Model local_;          ///< this process's agents and ghosts, by id
+  Model local_;          ///< this process's agents and ghosts, in an order of its own
   State st_;
   Workspace ws_;
   std::vector<int> owner_;  ///< (local N) each slot's owner rank
@@ -217,10 +219,10 @@ std::vector<T> SplitRun::allgather(const T& mine) {
   return out;
 }
 
-std::vector<std::string> SplitRun::exchange(const std::vector<ByteWriter>& out) {
+std::vector<std::string> SplitRun::exchange(std::vector<ByteWriter>&& out) {
   std::vector<std::string> to(out.size());
   for (std::size_t r = 0; r < out.size(); ++r) {
-    to[r] = out[r].out;
+    to[r] = std::move(out[r].out);
     if (static_cast<int>(r) != me_) stats_.bytes_sent += to[r].size();
   }
   return comm_.exchange(to);
@@ -229,16 +231,17 @@ std::vector<std::string> SplitRun::exchange(const std::vector<ByteWriter>& out) 
 // A row: its length, id, then the model's rows (start, goal, radius, limit, waypoints, route,
 // as the world has them), the state's (each with a byte saying whether the array is kept),
 // x_k after an unchecked step (for the metrics within it), and the controller's memory.
-void SplitRun::pack_row(ByteWriter& w, std::size_t i) const {
-  ByteWriter row;
+void SplitRun::pack_row(ByteWriter& row, std::size_t i) const {
+  const std::size_t at = row.out.size();
+  row.scalar(std::uint32_t{0});  // the length, filled in below
   const Scenario& s = local_.scenario();
   const std::size_t dim = d();
   row.scalar(st_.id[i]);
   row.raw(&st_.x[i * dim], dim);
   row.raw(&s.start[i * dim], dim);
   row.raw(&s.goal[i * dim], dim);
-  if (!ws().radius.empty()) row.scalar(s.radius[i]);
-  if (!ws().max_speed.empty()) row.scalar(s.max_speed[i]);
+  if (!world().radius.empty()) row.scalar(s.radius[i]);
+  if (!world().max_speed.empty()) row.scalar(s.max_speed[i]);
   auto points = [&](const std::vector<std::uint32_t>& start, const std::vector<double>& data) {
     if (start.empty()) return;
     const std::uint32_t n = start[i + 1] - start[i];
@@ -258,8 +261,8 @@ void SplitRun::pack_row(ByteWriter& w, std::size_t i) const {
   const std::string memory = st_.controller.get() ? st_.controller.get()->save_agent(i) : std::string();
   row.scalar(static_cast<std::uint32_t>(memory.size()));
   row.out.append(memory);
-  w.scalar(static_cast<std::uint32_t>(row.out.size()));
-  w.out.append(row.out);
+  const auto length = static_cast<std::uint32_t>(row.out.size() - at - sizeof(std::uint32_t));
+  std::memcpy(row.out.data() + at, &length, sizeof length);
 }
 
 std::vector<RowRef> SplitRun::rows_of(const std::vector<std::string>& from, bool ghosts) const {
@@ -302,8 +305,8 @@ void SplitRun::build(std::vector<RowRef> rows) {
   }
   Scenario& s = ModelEdit::scenario(local_);
   for (auto* v : {&s.start, &s.goal, &s.radius, &s.max_speed, &s.waypoints, &s.route}) v->clear();
-  s.waypoint_start.assign(ws().waypoint_start.empty() ? 0 : 1, 0);
-  s.route_start.assign(ws().route_start.empty() ? 0 : 1, 0);
+  s.waypoint_start.assign(world().waypoint_start.empty() ? 0 : 1, 0);
+  s.route_start.assign(world().route_start.empty() ? 0 : 1, 0);
 
   State ns;
   // the run's record: everything but the per-agent arrays
@@ -328,8 +331,8 @@ void SplitRun::build(std::vector<RowRef> rows) {
     grow(ns.x, dim);
     grow(s.start, dim);
     grow(s.goal, dim);
-    if (!ws().radius.empty()) grow(s.radius, 1);
-    if (!ws().max_speed.empty()) grow(s.max_speed, 1);
+    if (!world().radius.empty()) grow(s.radius, 1);
+    if (!world().max_speed.empty()) grow(s.max_speed, 1);
     auto points = [&](std::vector<std::uint32_t>& start, std::vector<double>& data) {
       if (start.empty()) return;
       const auto count = in.get<std::uint32_t>();
@@ -359,8 +362,7 @@ void SplitRun::build(std::vector<RowRef> rows) {
     if (!memory[q].empty() && ns.controller.get()) ns.controller.get()->load_agent(q, memory[q]);
   st_ = std::move(ns);
 
-  wi.within_step = !x_new.empty() || (n == 0 && wi.within_step);
-  wi.x_new = std::move(x_new);
+  wi.x_new = std::move(x_new);  // x_k, for every row when the step was not certified (within_step)
   wi.indexed = nullptr;
   wi.step_check.largest_excess.reset();  // of these agents
   index_shares();
@@ -379,7 +381,7 @@ void SplitRun::redistribute(bool migrate) {
     const int to = migrate ? owner_of(boxes_, &st_.x[i * dim], dim_) : me_;
     pack_row(to == me_ ? mine : moving[static_cast<std::size_t>(to)], i);
   }
-  const std::vector<std::string> arrived = migrate ? exchange(moving) : std::vector<std::string>{};
+  const std::vector<std::string> arrived = migrate ? exchange(std::move(moving)) : std::vector<std::string>{};
   const std::vector<std::string> kept = {std::move(mine.out)};
   std::vector<RowRef> rows = rows_of(kept, false);
   const std::vector<RowRef> came = rows_of(arrived, false);
@@ -392,7 +394,7 @@ void SplitRun::redistribute(bool migrate) {
         w.scalar(static_cast<std::uint32_t>(row.bytes.size()));
         w.out.append(row.bytes);
       }
-  const std::vector<std::string> from = exchange(out);
+  const std::vector<std::string> from = exchange(std::move(out));
   const std::vector<RowRef> ghosts = rows_of(from, true);
   const std::size_t owned_now = rows.size();
   rows.insert(rows.end(), ghosts.begin(), ghosts.end());
@@ -412,7 +414,7 @@ void SplitRun::share_velocities() {
   std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
   for (int r = 0; r < K_; ++r)
     for (const std::size_t i : share_to_[static_cast<std::size_t>(r)]) out[static_cast<std::size_t>(r)].raw(&st_.velocity[i * dim], dim);
-  const std::vector<std::string> from = exchange(out);
+  const std::vector<std::string> from = exchange(std::move(out));
   for (int r = 0; r < K_; ++r) {
     const auto& slots = share_from_[static_cast<std::size_t>(r)];
     ByteReader in{from[static_cast<std::size_t>(r)], "split run: ghost velocities"};
@@ -487,18 +489,19 @@ void SplitRun::evaluate() {
   const Scenario& s = local_.scenario();
   const std::size_t dim = d();
   for (;;) {
-    const State before_counts = [&] {
-      State b;
-      b.counters = st_.counters, b.control = st_.control, b.min_distance = st_.min_distance;
-      b.min_clearance = st_.min_clearance, b.controller = st_.controller;
-      return b;
-    }();
-    const bool within_step = wi.within_step;
+    // what sense and control change beside what they compute anew, to evaluate again
+    struct Before {
+      RunCounters counters;
+      ControlStats control;
+      double min_distance, min_clearance;
+      WorkspacePtr controller;  // a copy of the controller's memory
+      bool within_step;
+    } const before{st_.counters, st_.control, st_.min_distance, st_.min_clearance, st_.controller, wi.within_step};
     auto restore = [&] {
-      st_.counters = before_counts.counters, st_.control = before_counts.control;
-      st_.min_distance = before_counts.min_distance, st_.min_clearance = before_counts.min_clearance;
-      st_.controller = before_counts.controller;
-      wi.within_step = within_step;
+      st_.counters = before.counters, st_.control = before.control;
+      st_.min_distance = before.min_distance, st_.min_clearance = before.min_clearance;
+      st_.controller = before.controller;
+      wi.within_step = before.within_step;
     };
     sense(local_, st_, wi);
     const double need = st_.id.size() == N_ ? 0.0 : chains_ ? chain_need() : nearest_need();
@@ -512,9 +515,9 @@ void SplitRun::evaluate() {
     control(local_, st_, wi);
     share_velocities();
     Tally mine;
+    mine.min_now = st_.min_distance_now;  // sense's, over this process's agents
     for (std::size_t i = 0; i < st_.id.size(); ++i) {
       if (!owned(i)) continue;
-      mine.min_now = std::min(mine.min_now, st_.neighborhood.distance[i]);
       if (st_.arrived[i]) {
         ++mine.arrived;
         continue;
@@ -528,7 +531,6 @@ void SplitRun::evaluate() {
     mine.grew = wi.barrier_grew;
     mine.interrupted = opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed);
     Tally all;
-    all.arrived = 0;
     for (const Tally& t : allgather(mine)) {
       all.longest = std::max(all.longest, t.longest), all.min_now = std::min(all.min_now, t.min_now);
       all.arrived += t.arrived, all.bad = std::min(all.bad, t.bad);
@@ -588,12 +590,11 @@ bool SplitRun::step() {
     }
     const std::vector<Found> all = allgather(mine);
     // divergence: the lowest id's message (the process that found it says it)
-    const std::vector<std::string> details = comm_.allgather(detail);
     std::optional<std::size_t> first;
     for (std::size_t r = 0; r < all.size(); ++r)
       if (all[r].diverged && (!first || all[r].diverged_id < all[*first].diverged_id)) first = r;
     if (first) {
-      st_.stop_detail = details[*first];
+      st_.stop_detail = comm_.allgather(detail)[*first];
       stop(st_, "diverged");
       return false;
     }
@@ -630,7 +631,7 @@ bool SplitRun::step() {
 // The boxes from the starts, the halo from the controller and the limits, and this process's
 // agents and ghosts made from the model as one process makes them (init), then evaluated.
 void SplitRun::start() {
-  const Scenario& w = ws();
+  const Scenario& w = world();
   const std::size_t dim = d();
   boxes_ = bisect(dim_, w.start, K_);
   reach_ = w.params.d_c + 2.0 * world_.largest_excess();
@@ -657,9 +658,8 @@ void SplitRun::start() {
     if (o == me_ || mine.distance(x, dim_) <= halo_) ids.push_back(i), owners.push_back(o);
   }
   Scenario& s = ModelEdit::scenario(local_);
-  std::vector<std::size_t> keep(ids.begin(), ids.end());
   s = w;
-  permute_scenario(s, keep);
+  permute_scenario(s, ids);
   ModelEdit::agents_changed(local_);
   init_unevaluated(local_, st_);
   for (std::size_t q = 0; q < ids.size(); ++q) st_.id[q] = ids[q];
@@ -699,7 +699,7 @@ void SplitRun::record(std::int64_t& last, bool final) {
   if (opt_.record_every <= 0 || last == st_.steps || (!final && st_.steps % opt_.record_every != 0)) return;
   last = st_.steps;
   const std::size_t dim = d();
-  const bool barrier = !st_.barrier.empty();
+  const bool barrier = world_.controller().uses_barrier();  // the model's: a process may hold no agent
   ByteWriter w;
   for (std::size_t i = 0; i < st_.id.size(); ++i) {
     if (!owned(i)) continue;
@@ -723,7 +723,7 @@ void SplitRun::record(std::int64_t& last, bool final) {
       if (barrier) in.raw(&B[i], 1);
     }
   }
-  opt_.recorder->record(Frame{ws(), st_.t, st_.steps, x, v, B, id, st_.min_distance_now});
+  opt_.recorder->record(Frame{world(), st_.t, st_.steps, x, v, B, id, st_.min_distance_now});
 }
 
 // Every process's part of the summary, joined at rank 0 as one process would give it.

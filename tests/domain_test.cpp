@@ -132,8 +132,9 @@ Scenario scenario_of(const std::string& name, std::vector<std::string> sets) {
   return resolve_scenario(name, o);
 }
 
+// shared: no process held every agent at any step (false where a few agents may meet in one box)
 void expect_split_as_one(const std::string& name, const std::string& controller, int ranks,
-                         const std::vector<std::string>& sets) {
+                         const std::vector<std::string>& sets, bool shared = true) {
   const Scenario scenario = scenario_of(name, sets);
   const Model model(scenario, controller);
   Tape one;
@@ -159,7 +160,8 @@ void expect_split_as_one(const std::string& name, const std::string& controller,
   EXPECT_TRUE(same_bits(split_tape.numbers, one.numbers)) << name << " " << controller << " on " << ranks;
   EXPECT_GT(expected.steps, 10);
   // the work was split: no process held every agent
-  for (const split::SplitStats& s : stats) EXPECT_LT(s.owned_max, scenario.N()) << name;
+  if (shared)
+    for (const split::SplitStats& s : stats) EXPECT_LT(s.owned_max, scenario.N()) << name;
 }
 
 TEST(SplitRun, OrcaAsOneProcess) { expect_split_as_one("random-200", "orca", 3, {"t_end=3"}); }
@@ -189,6 +191,10 @@ TEST(SplitRun, LbfChainsAcrossTheBorders) {
   expect_split_as_one("random-100", "lbf", 2, {"t_end=2", "dimension=3"});
   expect_split_as_one("pillars-60", "lbf", 3, {"t_end=3"});
 }
+
+// fewer agents than processes: some hold none (their frames and summaries add nothing; the
+// frame's barrier column is the model's, not theirs)
+TEST(SplitRun, ProcessesWithoutAgents) { expect_split_as_one("random-3", "lbf", 4, {"t_end=5"}, false); }
 
 TEST(SplitRun, RefusesWhatCannotSplit) {
   const Model serial(scenario_of("random-20", {"neighbor_velocity=simultaneous"}), "lbf-paper");

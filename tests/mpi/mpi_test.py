@@ -138,6 +138,7 @@ SPLIT_CASES = [
     ("random-200", "lbf-paper", (2, 3), ["t_end=2"]),
     ("random-200", "gradient", (2, 4), ["t_end=2"]),
     ("random-200", "apf", (3,), ["t_end=4"]),
+    ("random-3", "lbf", (4,), ["t_end=5"]),            # ranks that hold no agent
     ("pillars-100", "orca", (2, 3), ["t_end=4"]),      # obstacles, radii 0.3-1.5 m
     ("boxes-20", "cbf-qp", (2, 4), ["t_end=4"]),       # 3D, boxes, radii
     ("rvo2-roadmap", "orca", (3,), ["t_end=8"]),       # routes through waypoints
