@@ -66,6 +66,58 @@ void write_json_file(const fs::path& path, const nlohmann::ordered_json& doc) {
   f.commit();
 }
 
+namespace {
+// v.dump(2) written at nesting depth `depth`: its inner lines indented by depth levels more
+// (a dump's only line breaks are its structure's: strings escape theirs)
+void dump_at(std::ostream& out, const nlohmann::ordered_json& v, int depth) {
+  const std::string text = v.dump(2);
+  const std::string indent(static_cast<std::size_t>(2 * depth), ' ');
+  std::size_t from = 0;
+  for (std::size_t nl; (nl = text.find('\n', from)) != std::string::npos; from = nl + 1)
+    out.write(text.data() + from, static_cast<std::streamsize>(nl + 1 - from)) << indent;
+  out.write(text.data() + from, static_cast<std::streamsize>(text.size() - from));
+}
+}  // namespace
+
+// nlohmann's dump(2) of an object: "{", then per member a line `  "key": value` (members
+// separated by ","), then "}" on a line of its own; an empty array is "[]" and a non-empty
+// one is its elements one level deeper, each on its own lines, in the same way.
+void write_json_file(const fs::path& path, const nlohmann::ordered_json& doc,
+                     const std::map<std::string, JsonArray>& arrays) {
+  if (!doc.is_object()) throw std::logic_error("write_json_file: the document is not an object");
+  AtomicFile f(path);
+  std::ostream& out = f.stream();
+  if (doc.empty()) {
+    out << "{}\n";
+  } else {
+    out << '{';
+    bool first = true;
+    for (const auto& [key, value] : doc.items()) {
+      out << (first ? "\n  " : ",\n  ") << nlohmann::ordered_json(key).dump() << ": ";
+      first = false;
+      const auto streamed = arrays.find(key);
+      if (streamed == arrays.end()) {
+        dump_at(out, value, 1);
+        continue;
+      }
+      const JsonArray& a = streamed->second;
+      if (a.size == 0) {
+        out << "[]";
+        continue;
+      }
+      out << '[';
+      for (std::size_t i = 0; i < a.size; ++i) {
+        out << (i ? ",\n    " : "\n    ");
+        dump_at(out, a.element(i), 2);
+      }
+      out << "\n  ]";
+    }
+    out << "\n}\n";
+  }
+  f.check();
+  f.commit();
+}
+
 std::string format_number(double x) {
   if (std::isnan(x)) return "";
   char buf[32];

@@ -33,7 +33,7 @@ void RunWriter::open(const Scenario& scenario, bool has_barrier, std::vector<std
   if (ec) throw IoError(dir_.string() + ": cannot create directory: " + ec.message());
   lock_ = std::make_unique<RunDirLock>(dir_);
   remove_manifest(dir_);  // before anything is written: the old manifest must not vouch for a mix
-  write_json_file(dir_ / "scenario.json", to_json(scenario));
+  write_scenario_file(dir_ / "scenario.json", scenario);
   if (record_every > 0)
     recorder_ = make_file_recorder(format, dir_, scenario, has_barrier, "format", std::move(ids));
 }
@@ -54,13 +54,16 @@ void RunWriter::close() {
 void RunWriter::close(const Summary& summary) {
   if (closed_) return;
   closed_ = true;
-  commit(sim_ ? sim_->recorded_scenario() : model_->scenario(), summary);
+  if (sim_)
+    commit(sim_->recorded_scenario(), summary);
+  else
+    commit(model_->scenario(), summary);  // not through ?:, which would copy it
 }
 
 void RunWriter::commit(const Scenario& scenario, const Summary& summary) {
   if (recorder_) recorder_->finish();
-  write_json_file(dir_ / "scenario.json", to_json(scenario));
-  write_json_file(dir_ / "summary.json", to_json(summary));
+  write_scenario_file(dir_ / "scenario.json", scenario);
+  write_summary_file(dir_ / "summary.json", summary);
   // last: run.json vouches for every file of this run, and only once all are in place
   std::vector<std::string> files = {"scenario.json"};
   if (recorder_) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "ftnav/output.hpp"
+
 namespace ftnav {
 
 using json = nlohmann::ordered_json;
@@ -11,33 +13,35 @@ namespace {
 // NaN and infinity have no JSON form: they are written as null ("did not happen").
 json number_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 json text_or_null(const std::string& s) { return s.empty() ? json(nullptr) : json(s); }
-}  // namespace
 
-json to_json(const Summary& s) {
-  json per_agent = json::array();
-  for (std::size_t i = 0; i < s.per_agent.size(); ++i) {
-    const AgentOutcome& a = s.per_agent[i];
-    per_agent.push_back({{"agent", a.id},
-                         {"arrival_time", number_or_null(a.arrival_time)},
-                         {"path_length", a.path_length},
-                         {"final_error", a.final_error},
-                         {"radius", a.radius},
-                         {"settling_bound", a.settling_bound}});
-    // the ids' lives only in a run whose events added or removed agents (else every agent
-    // lived from 0 to the end, and the summary reads as before)
-    if (s.agents_changed) {
-      per_agent.back()["added_at"] = a.added_at;
-      per_agent.back()["removed_at"] = number_or_null(a.removed_at);
-    }
-    if (a.goal_set_at != 0.0) per_agent.back()["goal_set_at"] = a.goal_set_at;
-    if (!a.route.empty()) {
-      const std::size_t dim = static_cast<std::size_t>(s.dimension);
-      json r = json::array();
-      for (std::size_t q = 0; q < a.route.size(); q += dim)
-        r.push_back(std::vector<double>(a.route.begin() + static_cast<long>(q), a.route.begin() + static_cast<long>(q + dim)));
-      per_agent.back()["route"] = r;
-    }
+// per_agent[i]
+json agent_json(const Summary& s, std::size_t i) {
+  const AgentOutcome& a = s.per_agent[i];
+  json out{{"agent", a.id},
+           {"arrival_time", number_or_null(a.arrival_time)},
+           {"path_length", a.path_length},
+           {"final_error", a.final_error},
+           {"radius", a.radius},
+           {"settling_bound", a.settling_bound}};
+  // the ids' lives only in a run whose events added or removed agents (else every agent
+  // lived from 0 to the end, and the summary reads as before)
+  if (s.agents_changed) {
+    out["added_at"] = a.added_at;
+    out["removed_at"] = number_or_null(a.removed_at);
   }
+  if (a.goal_set_at != 0.0) out["goal_set_at"] = a.goal_set_at;
+  if (!a.route.empty()) {
+    const std::size_t dim = static_cast<std::size_t>(s.dimension);
+    json r = json::array();
+    for (std::size_t q = 0; q < a.route.size(); q += dim)
+      r.push_back(std::vector<double>(a.route.begin() + static_cast<long>(q), a.route.begin() + static_cast<long>(q + dim)));
+    out["route"] = r;
+  }
+  return out;
+}
+
+// the document with null in place of per_agent
+json head(const Summary& s) {
   json out = {
       {"scenario", s.scenario},
       {"controller", s.controller},
@@ -70,8 +74,20 @@ json to_json(const Summary& s) {
   out["agent_steps_per_second"] = s.agent_steps_per_second;
   out["arrival_over_bound"] = {{"median", number_or_null(s.arrival_over_bound.median)},
                                {"max", number_or_null(s.arrival_over_bound.max)}};
-  out["per_agent"] = per_agent;
+  out["per_agent"] = nullptr;
   return out;
+}
+}  // namespace
+
+json to_json(const Summary& s) {
+  json out = head(s);
+  json& per_agent = out["per_agent"] = json::array();
+  for (std::size_t i = 0; i < s.per_agent.size(); ++i) per_agent.push_back(agent_json(s, i));
+  return out;
+}
+
+void write_summary_file(const std::filesystem::path& path, const Summary& s) {
+  write_json_file(path, head(s), {{"per_agent", {s.per_agent.size(), [&](std::size_t i) { return agent_json(s, i); }}}});
 }
 
 double settling_time(double e0, double k1, double alpha, double v_max) {

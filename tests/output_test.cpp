@@ -31,6 +31,7 @@
 #include "ftnav/output.hpp"
 #include "ftnav/scenario_io.hpp"
 #include "ftnav/simulation.hpp"
+#include "ftnav/summary.hpp"
 
 namespace ftnav {
 namespace {
@@ -237,6 +238,55 @@ TEST(WriteJsonFile, IndentedWithAFinalNewline) {
   write_json_file(dir.path() / "x.json", doc);
   EXPECT_EQ(read_text(dir.path() / "x.json"), doc.dump(2) + "\n");
   EXPECT_EQ(dir.entries(), std::vector<std::string>{"x.json"});
+}
+
+// Every place a streamed array can take: first, in the middle, last; empty, one element, many;
+// elements that nest arrays and objects, empty ones, and strings with line breaks and quotes.
+TEST(WriteJsonFile, StreamedArraysGiveTheWholeDocumentsBytes) {
+  using json = nlohmann::ordered_json;
+  const json rich = {{"a", json::array({1, json::array(), json::object()})},
+                     {"b\n\"q\"", "line\nbreak \u00e9"},
+                     {"c", {{"d", {1.5, -2e300, nullptr}}, {"e", true}}}};
+  const std::vector<json> elements = {rich, 3, "x\ny", json::array({json::array({1, 2}), json::object()}), rich};
+  for (const std::size_t n : {std::size_t{0}, std::size_t{1}, elements.size()}) {
+    SCOPED_TRACE(n);
+    const json many = std::vector<json>(elements.begin(), elements.begin() + static_cast<long>(n));
+    const JsonArray stream{n, [&](std::size_t i) { return elements[i]; }};
+    const json whole = {{"first", many}, {"name", "t"}, {"nested", rich}, {"middle", many}, {"last", many}};
+    json head = whole;
+    for (const char* key : {"first", "middle", "last"}) head[key] = nullptr;
+    TempDir dir("json");
+    write_json_file(dir.path() / "x.json", head, {{"first", stream}, {"middle", stream}, {"last", stream}});
+    EXPECT_EQ(read_text(dir.path() / "x.json"), whole.dump(2) + "\n");
+    // a member not streamed is written as it is
+    write_json_file(dir.path() / "y.json", whole, {});
+    EXPECT_EQ(read_text(dir.path() / "y.json"), whole.dump(2) + "\n");
+  }
+  TempDir dir("json");
+  write_json_file(dir.path() / "e.json", json::object(), {});
+  EXPECT_EQ(read_text(dir.path() / "e.json"), "{}\n");
+}
+
+// scenario.json and summary.json as run directories get them: to_json's document, byte for
+// byte, for scenarios with every optional field (waypoints, routes, radii, limits, obstacles,
+// events, a fence's static agents)
+TEST(WriteJsonFile, ScenarioAndSummaryFilesAreTheirDocuments) {
+  const std::string events = std::string(FTNAV_SOURCE_DIR) + "/scenarios/examples/events-2d.json";
+  for (const std::string& name : {std::string("rvo2-roadmap"), std::string("pillars-20"), std::string("circle-8"),
+                                  std::string("boxes-10"), events}) {
+    SCOPED_TRACE(name);
+    Overrides o;
+    o.t_end = 0.5;
+    const Scenario s = resolve_scenario(name, o);
+    TempDir dir("json");
+    write_scenario_file(dir.path() / "scenario.json", s);
+    EXPECT_EQ(read_text(dir.path() / "scenario.json"), to_json(s).dump(2) + "\n");
+    Simulation sim{Model(s)};
+    sim.run();
+    const Summary summary = sim.summary();
+    write_summary_file(dir.path() / "summary.json", summary);
+    EXPECT_EQ(read_text(dir.path() / "summary.json"), to_json(summary).dump(2) + "\n");
+  }
 }
 
 // --- CsvRecorder -----------------------------------------------------------------------------

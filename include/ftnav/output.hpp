@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -51,6 +53,18 @@ void remove_temporary_files() noexcept;
 
 /// Writes a JSON document atomically, indented, with a final newline.
 void write_json_file(const std::filesystem::path& path, const nlohmann::ordered_json& doc);
+
+/// A top-level array of a JSON document made one element at a time as it is written.
+struct JsonArray {
+  std::size_t size = 0;
+  std::function<nlohmann::ordered_json(std::size_t)> element;  ///< element i, i < size
+};
+
+/// The same bytes as write_json_file(path, doc) of the whole document, where `doc` (an object)
+/// holds each member named in `arrays` as a placeholder and the array is written in its place
+/// one element at a time: a scenario or summary of 1e7 agents is never one document in memory.
+void write_json_file(const std::filesystem::path& path, const nlohmann::ordered_json& doc,
+                     const std::map<std::string, JsonArray>& arrays);
 
 /// The shortest decimal form that reads back to the same double ("" for NaN).
 std::string format_number(double x);

@@ -5,6 +5,7 @@
 // loads back to the same Scenario (scenario.json in every run directory).
 #pragma once
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -21,6 +22,8 @@ Scenario scenario_from_json(const nlohmann::json& doc, const std::string& source
 /// The fully resolved document: explicit agents, every static agent (fence included), no
 /// generator, every parameter.
 nlohmann::ordered_json to_json(const Scenario& scenario);
+/// to_json(scenario) written as a file (write_json_file), the agents one at a time.
+void write_scenario_file(const std::filesystem::path& path, const Scenario& scenario);
 /// One obstacle as scenario documents give it ({"polygon": [...]}, ...), its label if any.
 nlohmann::ordered_json to_json(const Obstacle& obstacle, int dimension);
 

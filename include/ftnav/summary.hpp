@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -76,6 +77,8 @@ struct Summary {
 
 /// summary.json, fields in a reading order.
 nlohmann::ordered_json to_json(const Summary& s);
+/// to_json(s) written as a file (write_json_file), per_agent one agent at a time.
+void write_summary_file(const std::filesystem::path& path, const Summary& s);
 
 /// The Markdown table of summary.json's counters (counters.hpp's tables), as docs/outputs.md
 /// holds it: `| counter | unit | meaning |`, the step's counters, then the controller's.
