@@ -151,6 +151,8 @@ struct Tally {
   double min_now = kInf;       ///< [m] min pair distance at x
   std::uint64_t arrived = 0;   ///< agents owned and arrived
   std::uint64_t bad = std::numeric_limits<std::uint64_t>::max();  ///< lowest id of a non-finite velocity
+  std::uint64_t owned = 0;     ///< agents owned (summed: N)
+  std::uint64_t owned_most = 0;  ///< (over the processes: the most a process owns)
   std::uint8_t grew = 0;       ///< some B_i grew
   std::uint8_t interrupted = 0;
 };
@@ -172,9 +174,12 @@ class SplitRun {
   double nearest_need() const;
   double chain_need() const;
   void build(std::vector<RowRef> rows);
-  std::vector<RowRef> rows_of(const std::vector<std::string>& from, bool ghosts) const;
+  /// appends the rows in `from` to `rows`: the processes' own agents, or ghosts of rank r = from's index
+  void rows_of(const std::vector<std::string>& from, bool ghosts, std::vector<RowRef>& rows) const;
   void redistribute(bool migrate);
   void deepen(double need);
+  bool imbalanced() const;
+  void rebalance();
   void share_velocities();
   void evaluate();
   bool step();
@@ -265,8 +270,22 @@ void SplitRun::pack_row(ByteWriter& row, std::size_t i) const {
   std::memcpy(row.out.data() + at, &length, sizeof length);
 }
 
-std::vector<RowRef> SplitRun::rows_of(const std::vector<std::string>& from, bool ghosts) const {
-  std::vector<RowRef> rows;
+// the rows in `from` (each a length and its bytes)
+std::size_t count_rows(const std::vector<std::string>& from) {
+  std::size_t n = 0;
+  for (const std::string& part : from) {
+    ByteReader in{part, "split run: agent rows"};
+    while (!in.in.empty()) {
+      const auto len = in.get<std::uint32_t>();
+      if (len > in.in.size()) throw IoError("split run: a truncated agent row");
+      in.in.remove_prefix(len);
+      ++n;
+    }
+  }
+  return n;
+}
+
+void SplitRun::rows_of(const std::vector<std::string>& from, bool ghosts, std::vector<RowRef>& rows) const {
   for (std::size_t r = 0; r < from.size(); ++r) {
     ByteReader in{from[r], "split run: agent rows"};
     while (!in.in.empty()) {
@@ -281,7 +300,6 @@ std::vector<RowRef> SplitRun::rows_of(const std::vector<std::string>& from, bool
       in.in.remove_prefix(len);
     }
   }
-  return rows;
 }
 
 // The local model and state made anew from rows (this process's agents and its ghosts), every
@@ -315,6 +333,7 @@ void SplitRun::build(std::vector<RowRef> rows) {
   ns.dt_min = st_.dt_min, ns.full_steps_only = st_.full_steps_only, ns.counters = st_.counters;
   ns.control = st_.control, ns.stop_reason = st_.stop_reason, ns.stop_detail = st_.stop_detail;
   ns.wall_seconds = st_.wall_seconds;
+  st_ = State{};  // the rows hold all it held per agent: its arrays go before the new ones come
   ns.id.resize(n);
   Workspace::Impl& wi = ws_.impl();
   std::vector<double> x_new;
@@ -328,11 +347,18 @@ void SplitRun::build(std::vector<RowRef> rows) {
       v.resize(v.size() + count);
       in.raw(v.data() + v.size() - count, count);
     };
-    grow(ns.x, dim);
-    grow(s.start, dim);
-    grow(s.goal, dim);
-    if (!world().radius.empty()) grow(s.radius, 1);
-    if (!world().max_speed.empty()) grow(s.max_speed, 1);
+    // an array of `width` values a row: room for every row at once (growing by doubling would
+    // hold up to twice its bytes)
+    auto fixed = [&](auto& v, std::size_t width) {
+      if (v.capacity() < n * width) v.reserve(n * width);
+      v.resize(v.size() + width);
+      in.raw(v.data() + v.size() - width, width);
+    };
+    fixed(ns.x, dim);
+    fixed(s.start, dim);
+    fixed(s.goal, dim);
+    if (!world().radius.empty()) fixed(s.radius, 1);
+    if (!world().max_speed.empty()) fixed(s.max_speed, 1);
     auto points = [&](std::vector<std::uint32_t>& start, std::vector<double>& data) {
       if (start.empty()) return;
       const auto count = in.get<std::uint32_t>();
@@ -342,11 +368,9 @@ void SplitRun::build(std::vector<RowRef> rows) {
     points(s.waypoint_start, s.waypoints);
     points(s.route_start, s.route);
     moved_arrays(ns, dim, [&](auto& v, std::size_t width) {
-      if (!in.get<std::uint8_t>()) return;
-      v.resize(v.size() + width);
-      in.raw(v.data() + v.size() - width, width);
+      if (in.get<std::uint8_t>()) fixed(v, width);
     });
-    if (in.get<std::uint8_t>()) grow(x_new, dim);
+    if (in.get<std::uint8_t>()) fixed(x_new, dim);
     const auto bytes = in.get<std::uint32_t>();
     if (bytes > in.in.size()) throw IoError("split run: an agent row's memory past its end");
     memory[q] = in.in.substr(0, bytes);
@@ -375,17 +399,28 @@ void SplitRun::build(std::vector<RowRef> rows) {
 void SplitRun::redistribute(bool migrate) {
   const std::size_t dim = d();
   std::vector<ByteWriter> moving(static_cast<std::size_t>(K_));
-  ByteWriter mine;
+  // the rows that stay, in chunks of about kChunk bytes: one string would hold up to twice
+  // their bytes as it grows (the rows of 1e7 agents are about 2.8 GB)
+  constexpr std::size_t kChunk = std::size_t{1} << 22;
+  std::vector<std::string> kept(1);
   for (std::size_t i = 0; i < st_.id.size(); ++i) {
     if (!owned(i)) continue;
     const int to = migrate ? owner_of(boxes_, &st_.x[i * dim], dim_) : me_;
-    pack_row(to == me_ ? mine : moving[static_cast<std::size_t>(to)], i);
+    if (to != me_) {
+      pack_row(moving[static_cast<std::size_t>(to)], i);
+      continue;
+    }
+    if (kept.back().size() >= kChunk) kept.emplace_back();
+    if (kept.back().empty()) kept.back().reserve(kChunk + kChunk / 8);
+    ByteWriter w{std::move(kept.back())};
+    pack_row(w, i);
+    kept.back() = std::move(w.out);
   }
   const std::vector<std::string> arrived = migrate ? exchange(std::move(moving)) : std::vector<std::string>{};
-  const std::vector<std::string> kept = {std::move(mine.out)};
-  std::vector<RowRef> rows = rows_of(kept, false);
-  const std::vector<RowRef> came = rows_of(arrived, false);
-  rows.insert(rows.end(), came.begin(), came.end());
+  std::vector<RowRef> rows;
+  rows.reserve(count_rows(kept) + count_rows(arrived));
+  rows_of(kept, false, rows);
+  rows_of(arrived, false, rows);
   std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
   for (const RowRef& row : rows)
     for (int r = 0; r < K_; ++r)
@@ -395,12 +430,42 @@ void SplitRun::redistribute(bool migrate) {
         w.out.append(row.bytes);
       }
   const std::vector<std::string> from = exchange(std::move(out));
-  const std::vector<RowRef> ghosts = rows_of(from, true);
   const std::size_t owned_now = rows.size();
-  rows.insert(rows.end(), ghosts.begin(), ghosts.end());
+  rows.reserve(owned_now + count_rows(from));
+  rows_of(from, true, rows);
   build(std::move(rows));
   stats_.owned_max = std::max(stats_.owned_max, owned_now);
   stats_.ghosts_max = std::max(stats_.ghosts_max, owner_.size() - owned_now);
+}
+
+// The boxes are cut again when the busiest process owns more than opt_.rebalance times its
+// share (rounded up: a few agents over many processes are not imbalanced).
+bool SplitRun::imbalanced() const {
+  if (!(opt_.rebalance > 0.0) || K_ == 1) return false;
+  const double share = std::ceil(static_cast<double>(tally_.owned) / K_);
+  return static_cast<double>(tally_.owned_most) > opt_.rebalance * share;
+}
+
+// Boxes of equal counts again, by the same bisection as at the start, of the agents' positions
+// now: each process's owned agents at an even stride, at most kSample in all. The redistribute
+// that follows moves each agent to its new owner. The boxes decide only which process steps an
+// agent, never its result.
+void SplitRun::rebalance() {
+  constexpr std::uint64_t kSample = std::uint64_t{1} << 20;
+  const std::uint64_t stride = std::max<std::uint64_t>(1, (tally_.owned + kSample - 1) / kSample);
+  const std::size_t dim = d();
+  ByteWriter w;
+  std::uint64_t q = 0;
+  for (std::size_t i = 0; i < st_.id.size(); ++i)
+    if (owned(i) && q++ % stride == 0) w.raw(&st_.x[i * dim], dim);
+  std::vector<double> x;
+  for (const std::string& part : comm_.allgather(w.out)) {
+    const std::size_t at = x.size();
+    x.resize(at + part.size() / sizeof(double));
+    std::memcpy(x.data() + at, part.data(), part.size() / sizeof(double) * sizeof(double));
+  }
+  boxes_ = bisect(dim_, x, K_);
+  ++stats_.rebalanced;
 }
 
 void SplitRun::deepen(double need) {
@@ -528,12 +593,14 @@ void SplitRun::evaluate() {
     }
     const std::size_t bad = first_non_finite_velocity(s, st_, wi);
     if (bad < st_.id.size()) mine.bad = st_.id[bad];
+    mine.owned = mine.owned_most = static_cast<std::uint64_t>(std::count(owner_.begin(), owner_.end(), me_));
     mine.grew = wi.barrier_grew;
     mine.interrupted = opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed);
     Tally all;
     for (const Tally& t : allgather(mine)) {
       all.longest = std::max(all.longest, t.longest), all.min_now = std::min(all.min_now, t.min_now);
       all.arrived += t.arrived, all.bad = std::min(all.bad, t.bad);
+      all.owned += t.owned, all.owned_most = std::max(all.owned_most, t.owned_most);
       all.grew |= t.grew, all.interrupted |= t.interrupted;
     }
     // the next step's pairs (certified) and the metrics within it (not) reach reach_ + 2 L
@@ -622,6 +689,7 @@ bool SplitRun::step() {
     }
   }
   commit(local_, st_, wi, h);
+  if (imbalanced()) rebalance();
   redistribute(true);
   evaluate();
   return true;
@@ -735,16 +803,20 @@ Summary SplitRun::finish() {
   std::sort(mine.begin(), mine.end());
   std::erase_if(part.per_agent,
                 [&](const AgentOutcome& a) { return !std::binary_search(mine.begin(), mine.end(), a.id); });
-  const std::vector<std::string> parts = comm_.gather(pack(part));
+  st_ = State{};  // the run is over: room for the whole run's per-agent rows at rank 0
+  std::vector<std::string> parts = comm_.gather(pack(part));
   if (me_ != 0) return part;
-  Summary s = part;
-  s.per_agent.clear();
+  Summary s = std::move(part);
+  std::vector<AgentOutcome>().swap(s.per_agent);  // they are in parts[0] too
+  s.per_agent.reserve(N_);
   s.arrived = 0;
   s.control = ControlStats{};
   s.counters.safety_violations = s.counters.collisions = s.counters.left_workspace = 0;
-  for (const std::string& bytes : parts) {
-    const Summary p = unpack_summary(bytes);
-    s.per_agent.insert(s.per_agent.end(), p.per_agent.begin(), p.per_agent.end());
+  for (std::string& bytes : parts) {
+    Summary p = unpack_summary(bytes);
+    std::string().swap(bytes);
+    s.per_agent.insert(s.per_agent.end(), std::make_move_iterator(p.per_agent.begin()),
+                       std::make_move_iterator(p.per_agent.end()));
     s.min_distance = std::min(s.min_distance, p.min_distance);
     s.min_clearance = std::min(s.min_clearance, p.min_clearance);
     s.max_speed = std::max(s.max_speed, p.max_speed);

@@ -132,11 +132,9 @@ Scenario scenario_of(const std::string& name, std::vector<std::string> sets) {
   return resolve_scenario(name, o);
 }
 
-// shared: no process held every agent at any step (false where a few agents may meet in one box)
-void expect_split_as_one(const std::string& name, const std::string& controller, int ranks,
-                         const std::vector<std::string>& sets, bool shared = true) {
-  const Scenario scenario = scenario_of(name, sets);
-  const Model model(scenario, controller);
+// Runs the model in one process and split over `ranks` threads, expects the same summary and
+// frames, and returns each process's stats.
+std::vector<split::SplitStats> split_as_one(const Model& model, int ranks, double rebalance = 1.25) {
   Tape one;
   Simulation sim(model);
   sim.run(&one, 5);
@@ -153,15 +151,24 @@ void expect_split_as_one(const std::string& name, const std::string& controller,
       split::SplitOptions o;
       o.record_every = 5;
       o.recorder = r == 0 ? &split_tape : nullptr;
+      o.rebalance = rebalance;
       got[static_cast<std::size_t>(r)] = split::run_split(model, comm, o, &stats[static_cast<std::size_t>(r)]);
     });
   for (std::thread& t : threads) t.join();
-  EXPECT_EQ(summary_bytes(got[0]), summary_bytes(expected)) << name << " " << controller << " on " << ranks;
-  EXPECT_TRUE(same_bits(split_tape.numbers, one.numbers)) << name << " " << controller << " on " << ranks;
+  const std::string what = model.scenario().name + " " + std::string(model.controller().name()) + " on " + std::to_string(ranks);
+  EXPECT_EQ(summary_bytes(got[0]), summary_bytes(expected)) << what;
+  EXPECT_TRUE(same_bits(split_tape.numbers, one.numbers)) << what;
   EXPECT_GT(expected.steps, 10);
-  // the work was split: no process held every agent
-  if (shared)
-    for (const split::SplitStats& s : stats) EXPECT_LT(s.owned_max, scenario.N()) << name;
+  return stats;
+}
+
+// shared: no process held every agent at any step (false where a few agents may meet in one box)
+void expect_split_as_one(const std::string& name, const std::string& controller, int ranks,
+                         const std::vector<std::string>& sets, bool shared = true) {
+  const Scenario scenario = scenario_of(name, sets);
+  const std::vector<split::SplitStats> stats = split_as_one(Model(scenario, controller), ranks);
+  if (!shared) return;
+  for (const split::SplitStats& s : stats) EXPECT_LT(s.owned_max, scenario.N()) << name;
 }
 
 TEST(SplitRun, OrcaAsOneProcess) { expect_split_as_one("random-200", "orca", 3, {"t_end=3"}); }
@@ -195,6 +202,28 @@ TEST(SplitRun, LbfChainsAcrossTheBorders) {
 // fewer agents than processes: some hold none (their frames and summaries add nothing; the
 // frame's barrier column is the model's, not theirs)
 TEST(SplitRun, ProcessesWithoutAgents) { expect_split_as_one("random-3", "lbf", 4, {"t_end=5"}, false); }
+
+// Every goal in a corner of the disk: the regions cut from the starts empty on the left
+// and fill on the right, so they are cut again on the way; the results stay one process's,
+// and the busiest process holds fewer agents than without it.
+TEST(SplitRun, RegionsCutAgainAsTheAgentsGather) {
+  Scenario s = scenario_of("random-200", {"t_end=12", "dt=0.02", "max_speed=5"});
+  for (std::size_t i = 0; i < s.N(); ++i) {  // a lattice of 3 m: x in [40, 85], y in [-24, 12] (R = 98 m)
+    s.goal[2 * i] = 40.0 + 3.0 * static_cast<double>(i % 16);
+    s.goal[2 * i + 1] = -24.0 + 3.0 * static_cast<double>(i / 16);
+  }
+  for (const char* controller : {"lbf", "orca"}) {
+    SCOPED_TRACE(controller);
+    const Model model(s, controller);
+    const std::vector<split::SplitStats> fixed = split_as_one(model, 4, 0.0);
+    const std::vector<split::SplitStats> cut = split_as_one(model, 4);
+    EXPECT_EQ(fixed[0].rebalanced, 0);
+    EXPECT_GT(cut[0].rebalanced, 0);
+    EXPECT_EQ(cut[0].rebalanced, cut[3].rebalanced);  // every process alike
+    EXPECT_LT(cut[0].owned_max, fixed[0].owned_max);  // (the stats are the busiest process's)
+    EXPECT_LE(cut[0].owned_max, 200 / 4 * 1.25 + 10) << "after a step, no process far over its share";
+  }
+}
 
 TEST(SplitRun, RefusesWhatCannotSplit) {
   const Model serial(scenario_of("random-20", {"neighbor_velocity=simultaneous"}), "lbf-paper");

@@ -174,7 +174,8 @@ void run_across_ranks(const RunArgs& a, const Model& model, const std::filesyste
     std::cout << "  split over " << w.size << " ranks: halo " << stats.halo << " m, at most " << stats.owned_max
               << " agents and " << stats.ghosts_max << " ghosts on a rank, "
               << human_bytes(static_cast<std::uint64_t>(static_cast<double>(stats.bytes_sent) / steps))
-              << " sent a step by the busiest rank; the halo deepened " << stats.deepened << " times\n";
+              << " sent a step by the busiest rank; the halo deepened " << stats.deepened << " times, the regions cut again "
+              << stats.rebalanced << " times\n";
   }
   if (summary.interrupted) {
     std::cout.flush();

@@ -49,6 +49,9 @@ struct SplitOptions {
   /// rank 0, every 256 steps: t [s], agents arrived, min pair distance now [m]
   std::function<void(double, std::size_t, double)> progress;
   const std::atomic<bool>* interrupt = nullptr;  ///< stops the run at the next state when set on any rank
+  /// the regions are cut again, from the agents' positions, after a step at whose start the
+  /// busiest process owned more than this many times its share of the agents (0: never)
+  double rebalance = 1.25;
 };
 
 /// What a split run measured of itself (docs/scale-out.md): the busiest process's figures.
@@ -59,6 +62,7 @@ struct SplitStats {
   std::size_t ghosts_max = 0;       ///< the most ghosts a process held at a step
   std::uint64_t bytes_sent = 0;     ///< bytes a process sent to the others in exchanges, in all
   std::int64_t deepened = 0;        ///< times the halo was deepened and a state evaluated again
+  std::int64_t rebalanced = 0;      ///< times the regions were cut again (SplitOptions::rebalance)
 };
 
 /// Runs `model` to its end across the processes of comm; every process calls it with the same

@@ -10,7 +10,9 @@ refusal to run as K copies is tested. Without mpirun on the machine the test is 
 77, with a message). Run as root, mpirun needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM), set here.
 """
 import argparse
+import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -183,6 +185,28 @@ def test_run_split_threads(exe, tmp):
     return check_split(exe, tmp, "random-2000", "orca", (2,), ["t_end=0.4"], ["--threads", "2", "--format", "npy"])
 
 
+def test_run_split_rebalanced(exe, tmp):
+    """every goal in a corner of random-200's disk (R = 98 m): the regions cut from the starts empty and
+    one fills, so they are cut again on the way (the last line says how often), and the files
+    stay one process's"""
+    r = subprocess.run([exe, "show", "random-200", "--set", "dt=0.02", "--set", "t_end=12", "--set", "max_speed=5"],
+                       capture_output=True, text=True, timeout=60, check=True)
+    doc = json.loads(r.stdout)
+    for i, a in enumerate(doc["agents"]):  # as tests/domain_test.cpp: a lattice of 3 m
+        a["goal"] = [40.0 + 3.0 * (i % 16), -24.0 + 3.0 * (i // 16)]
+    path = os.path.join(tmp, "gather.json")
+    with open(path, "w") as f:
+        json.dump(doc, f)
+    if problem := check_split(exe, tmp, path, "lbf", (2, 3, 4), []):
+        return problem
+    out = os.path.join(tmp, "told")
+    r = mpirun(4, exe, "run", path, "--controller", "orca", "--record-every", "0", "--out", out)
+    m = re.search(r"the regions cut again (\d+) times", r.stdout)
+    if r.returncode != 0 or not m or int(m.group(1)) == 0:
+        return f"4 ranks: exit {r.returncode}, the regions were not cut again: {r.stdout[-300:]}{r.stderr[-300:]}"
+    return None
+
+
 def test_run_refuses(exe, tmp):
     """a controller that cannot split yet (lbf-paper solving every agent in one serial order):
     one line, exit 2, nothing written"""
@@ -277,6 +301,7 @@ def test_no_mpi_refuses_copies(exe, tmp):
 
 
 WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_run_split, test_run_split_threads,
+            test_run_split_rebalanced,
             test_run_refuses, test_bad_input, test_one_process_commands, test_other_build, test_rank_dies,
             test_run_rank_dies]
 WITHOUT_MPI = [test_no_mpi_refuses_copies]
