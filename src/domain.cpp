@@ -173,7 +173,8 @@ class SplitRun {
   void pack_row(ByteWriter& w, std::size_t i) const;
   double nearest_need() const;
   double chain_need() const;
-  void build(std::vector<RowRef> rows);
+  void rebuild(std::span<const std::size_t> keep, const std::vector<RowRef>& rows, std::size_t came);
+  void sort_slots();
   /// appends the rows in `from` to `rows`: the processes' own agents, or ghosts of rank r = from's index
   void rows_of(const std::vector<std::string>& from, bool ghosts, std::vector<RowRef>& rows) const;
   void redistribute(bool migrate);
@@ -209,6 +210,9 @@ class SplitRun {
   std::int64_t barrier_increases_ = 0;
   SplitStats stats_;
   bool chains_ = false;     ///< the controller solves agents after their nearest (lbf)
+  static constexpr std::int64_t kResortSteps = 64;
+  std::int64_t sorted_at_ = -kResortSteps;  ///< the step of the last sort of the slots
+  std::size_t came_since_sort_ = 0;          ///< agents that came from other processes since
 };
 
 template <class T>
@@ -302,138 +306,164 @@ void SplitRun::rows_of(const std::vector<std::string>& from, bool ghosts, std::v
   }
 }
 
-// The local model and state made anew from rows (this process's agents and its ghosts), every
-// scalar of the run's record kept. Slots along a Morton curve of the positions (results do not
-// depend on the slots, src/renumber.hpp; the step's loops run faster on agents near in memory).
-// Over 80 lines: the model's rows, the state's and the workspace's are filled in one pass over
-// the rows, each in the order pack_row wrote it.
-void SplitRun::build(std::vector<RowRef> rows) {
-  const std::size_t n = rows.size(), dim = d();
-  {
-    std::vector<double> x(n * dim);
-    std::vector<std::uint64_t> id(n);
-    for (std::size_t q = 0; q < n; ++q) {
-      id[q] = rows[q].id;
-      for (std::size_t k = 0; k < dim; ++k) x[q * dim + k] = rows[q].x[k];
-    }
-    const std::vector<std::size_t> order = morton_order(dim_, x, id);
-    std::vector<RowRef> sorted(n);
-    for (std::size_t q = 0; q < n; ++q) sorted[q] = rows[order[q]];
-    rows.swap(sorted);
-  }
-  Scenario& s = ModelEdit::scenario(local_);
-  for (auto* v : {&s.start, &s.goal, &s.radius, &s.max_speed, &s.waypoints, &s.route}) v->clear();
-  s.waypoint_start.assign(world().waypoint_start.empty() ? 0 : 1, 0);
-  s.route_start.assign(world().route_start.empty() ? 0 : 1, 0);
+// rows of `width` entries: row i takes row keep[i] (keep ascending, so in place), the rest go
+template <class T>
+void keep_rows(std::vector<T>& v, std::span<const std::size_t> keep, std::size_t width) {
+  if (v.empty()) return;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i] != i) std::copy_n(v.begin() + static_cast<long>(keep[i] * width), width, v.begin() + static_cast<long>(i * width));
+  v.resize(keep.size() * width);
+}
 
-  State ns;
-  // the run's record: everything but the per-agent arrays
-  ns.t = st_.t, ns.steps = st_.steps, ns.next_id = st_.next_id, ns.min_distance_now = st_.min_distance_now;
-  ns.min_distance = st_.min_distance, ns.min_clearance = st_.min_clearance, ns.max_speed = st_.max_speed;
-  ns.dt_min = st_.dt_min, ns.full_steps_only = st_.full_steps_only, ns.counters = st_.counters;
-  ns.control = st_.control, ns.stop_reason = st_.stop_reason, ns.stop_detail = st_.stop_detail;
-  ns.wall_seconds = st_.wall_seconds;
-  st_ = State{};  // the rows hold all it held per agent: its arrays go before the new ones come
-  ns.id.resize(n);
+// the same for a compressed list (start (N + 1), data): agent i's points follow it
+void keep_points(std::vector<std::uint32_t>& start, std::vector<double>& data, std::span<const std::size_t> keep,
+                 std::size_t dim) {
+  if (start.empty()) return;
+  std::vector<std::uint32_t> next(keep.size() + 1, 0);
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    const std::size_t from = start[keep[i]] * dim, count = (start[keep[i] + 1] - start[keep[i]]) * dim;
+    std::copy_n(data.begin() + static_cast<long>(from), count, data.begin() + static_cast<long>(next[i] * dim));
+    next[i + 1] = next[i] + static_cast<std::uint32_t>(count / dim);
+  }
+  data.resize(std::size_t{next.back()} * dim);
+  start.swap(next);
+}
+
+// The local model and state after a redistribution: the owned agents that stay keep all they
+// hold where they are (moved down to slots 0 .. keep.size() - 1), the rows (agents that came,
+// then ghosts) are appended, each in the order pack_row wrote it, and the neighbourhood is left
+// to the next evaluation. Every scalar of the run's record stays.
+void SplitRun::rebuild(std::span<const std::size_t> keep, const std::vector<RowRef>& rows, std::size_t came) {
+  const std::size_t dim = d(), kept = keep.size(), n = kept + rows.size();
+  Scenario& s = ModelEdit::scenario(local_);
   Workspace::Impl& wi = ws_.impl();
-  std::vector<double> x_new;
-  std::vector<std::string_view> memory(n);
-  owner_.resize(n);
-  for (std::size_t q = 0; q < n; ++q) {
+  for (auto* v : {&s.start, &s.goal}) keep_rows(*v, keep, dim);
+  for (auto* v : {&s.radius, &s.max_speed}) keep_rows(*v, keep, 1);
+  keep_points(s.waypoint_start, s.waypoints, keep, dim);
+  keep_points(s.route_start, s.route, keep, dim);
+  for_each_agent_array(st_, dim, [&](auto& v, std::size_t width) { keep_rows(v, keep, width); });
+  if (wi.within_step) keep_rows(wi.x_new, keep, dim); else wi.x_new.clear();
+  keep_rows(owner_, keep, 1);
+
+  // an array of `width` values a row: room for every row at once
+  auto append = [&](ByteReader& in, auto& v, std::size_t width) {
+    if (v.capacity() < n * width) v.reserve(n * width);
+    v.resize(v.size() + width);
+    in.raw(v.data() + v.size() - width, width);
+  };
+  std::vector<std::string_view> memory(rows.size());
+  for (std::size_t q = 0; q < rows.size(); ++q) {
     ByteReader in{rows[q].bytes, "split run: agent row"};
-    ns.id[q] = in.get<std::uint64_t>();
-    owner_[q] = rows[q].owner;
-    auto grow = [&](std::vector<double>& v, std::size_t count) {
-      v.resize(v.size() + count);
-      in.raw(v.data() + v.size() - count, count);
-    };
-    // an array of `width` values a row: room for every row at once (growing by doubling would
-    // hold up to twice its bytes)
-    auto fixed = [&](auto& v, std::size_t width) {
-      if (v.capacity() < n * width) v.reserve(n * width);
-      v.resize(v.size() + width);
-      in.raw(v.data() + v.size() - width, width);
-    };
-    fixed(ns.x, dim);
-    fixed(s.start, dim);
-    fixed(s.goal, dim);
-    if (!world().radius.empty()) fixed(s.radius, 1);
-    if (!world().max_speed.empty()) fixed(s.max_speed, 1);
+    st_.id.push_back(in.get<std::uint64_t>());
+    owner_.push_back(rows[q].owner);
+    append(in, st_.x, dim);
+    append(in, s.start, dim);
+    append(in, s.goal, dim);
+    if (!world().radius.empty()) append(in, s.radius, 1);
+    if (!world().max_speed.empty()) append(in, s.max_speed, 1);
     auto points = [&](std::vector<std::uint32_t>& start, std::vector<double>& data) {
       if (start.empty()) return;
       const auto count = in.get<std::uint32_t>();
-      grow(data, std::size_t{count} * dim);
+      data.resize(data.size() + std::size_t{count} * dim);
+      in.raw(data.data() + data.size() - std::size_t{count} * dim, std::size_t{count} * dim);
       start.push_back(start.back() + count);
     };
     points(s.waypoint_start, s.waypoints);
     points(s.route_start, s.route);
-    moved_arrays(ns, dim, [&](auto& v, std::size_t width) {
-      if (in.get<std::uint8_t>()) fixed(v, width);
+    moved_arrays(st_, dim, [&](auto& v, std::size_t width) {
+      if (in.get<std::uint8_t>()) append(in, v, width);
     });
-    if (in.get<std::uint8_t>()) fixed(x_new, dim);
+    if (in.get<std::uint8_t>()) append(in, wi.x_new, dim);
     const auto bytes = in.get<std::uint32_t>();
     if (bytes > in.in.size()) throw IoError("split run: an agent row's memory past its end");
     memory[q] = in.in.substr(0, bytes);
   }
+  // an array some rows had and others not (or the agents that stayed): rows of another build
+  moved_arrays(st_, dim, [&](auto& v, std::size_t width) {
+    if (!v.empty() && v.size() != n * width) throw IoError("split run: agent rows that do not hold the same arrays");
+  });
   ModelEdit::agents_changed(local_);
-  ns.neighborhood.nearest.assign(n, 0);
-  ns.neighborhood.distance.assign(n, 0.0);
-  if (!local_.obstacles().empty()) ns.neighborhood.obstacle.assign(n, ObstacleContact{});
-  if (ns.velocity.size() != n * dim) ns.velocity.assign(n * dim, 0.0);
-  ns.arrived_count = static_cast<std::size_t>(std::count(ns.arrived.begin(), ns.arrived.end(), std::uint8_t{1}));
-  ns.controller = local_.controller().make_workspace(local_.scenario());
-  for (std::size_t q = 0; q < n; ++q)
-    if (!memory[q].empty() && ns.controller.get()) ns.controller.get()->load_agent(q, memory[q]);
-  st_ = std::move(ns);
-
-  wi.x_new = std::move(x_new);  // x_k, for every row when the step was not certified (within_step)
+  // the controller's memory: the stayers' where it was, the rows' loaded
+  if (st_.controller.get()) {
+    std::vector<std::size_t> old_slot(keep.begin(), keep.end());
+    old_slot.resize(n, kNoAgent);
+    st_.controller.get()->remap_agents(old_slot);
+  } else {
+    st_.controller = local_.controller().make_workspace(local_.scenario());
+  }
+  for (std::size_t q = 0; q < rows.size(); ++q)
+    if (!memory[q].empty() && st_.controller.get()) st_.controller.get()->load_agent(kept + q, memory[q]);
+  st_.neighborhood.nearest.assign(n, 0);
+  st_.neighborhood.distance.assign(n, 0.0);
+  if (!local_.obstacles().empty()) st_.neighborhood.obstacle.assign(n, ObstacleContact{});
+  else st_.neighborhood.obstacle.clear();
+  if (st_.velocity.size() != n * dim) st_.velocity.assign(n * dim, 0.0);
+  st_.arrived_count = static_cast<std::size_t>(std::count(st_.arrived.begin(), st_.arrived.end(), std::uint8_t{1}));
+  // sorted again when the slots out of order (agents that came since the last sort, and the
+  // ghosts) pass an eighth, or every kResortSteps steps as the agents move
+  came_since_sort_ += came;
+  if (8 * (came_since_sort_ + rows.size() - came) > n || st_.steps - sorted_at_ >= kResortSteps) sort_slots();
   wi.indexed = nullptr;
   wi.step_check.largest_excess.reset();  // of these agents
   index_shares();
 }
 
-// After a commit (migrate): every agent goes to the process whose box holds it, with its
-// memory; then every process sends its agents' rows on as ghosts to the processes whose boxes
-// lie within the halo. Without migrate (a deeper halo at the same state) only the ghosts are
-// sent anew. Each owned agent is packed once; its row travels as it is.
+// Slots along a Morton curve of the positions (results do not depend on the slots,
+// src/renumber.hpp; the step's loops run faster on agents near in memory).
+void SplitRun::sort_slots() {
+  const std::size_t dim = d();
+  const std::vector<std::size_t> order = morton_order(dim_, st_.x, st_.id);
+  Workspace::Impl& wi = ws_.impl();
+  std::vector<double> x_new;
+  if (!wi.x_new.empty()) {
+    x_new.resize(wi.x_new.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+      std::copy_n(wi.x_new.begin() + static_cast<long>(order[i] * dim), dim, x_new.begin() + static_cast<long>(i * dim));
+  }
+  std::vector<int> owner(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) owner[i] = owner_[order[i]];
+  permute_agents(local_, st_, ws_, order);
+  sorted_at_ = st_.steps;
+  came_since_sort_ = 0;
+  wi.x_new.swap(x_new);
+  owner_.swap(owner);
+}
+
+// After a commit (migrate): every agent that left its box goes to the process whose box holds
+// it, with its memory; then every process sends the rows of its agents near another's box on
+// as ghosts. Without migrate (a deeper halo at the same state) only the ghosts are sent anew.
+// The agents that stay are not packed: they stay in their slots.
 void SplitRun::redistribute(bool migrate) {
   const std::size_t dim = d();
   std::vector<ByteWriter> moving(static_cast<std::size_t>(K_));
-  // the rows that stay, in chunks of about kChunk bytes: one string would hold up to twice
-  // their bytes as it grows (the rows of 1e7 agents are about 2.8 GB)
-  constexpr std::size_t kChunk = std::size_t{1} << 22;
-  std::vector<std::string> kept(1);
+  std::vector<std::size_t> keep;
   for (std::size_t i = 0; i < st_.id.size(); ++i) {
     if (!owned(i)) continue;
     const int to = migrate ? owner_of(boxes_, &st_.x[i * dim], dim_) : me_;
-    if (to != me_) {
-      pack_row(moving[static_cast<std::size_t>(to)], i);
-      continue;
-    }
-    if (kept.back().size() >= kChunk) kept.emplace_back();
-    if (kept.back().empty()) kept.back().reserve(kChunk + kChunk / 8);
-    ByteWriter w{std::move(kept.back())};
-    pack_row(w, i);
-    kept.back() = std::move(w.out);
+    if (to == me_) keep.push_back(i);
+    else pack_row(moving[static_cast<std::size_t>(to)], i);
   }
   const std::vector<std::string> arrived = migrate ? exchange(std::move(moving)) : std::vector<std::string>{};
   std::vector<RowRef> rows;
-  rows.reserve(count_rows(kept) + count_rows(arrived));
-  rows_of(kept, false, rows);
   rows_of(arrived, false, rows);
   std::vector<ByteWriter> out(static_cast<std::size_t>(K_));
+  auto near = [&](int r, const double* x) { return r != me_ && boxes_[static_cast<std::size_t>(r)].distance(x, dim_) <= halo_; };
+  for (const std::size_t i : keep)
+    for (int r = 0; r < K_; ++r)
+      if (near(r, &st_.x[i * dim])) pack_row(out[static_cast<std::size_t>(r)], i);
   for (const RowRef& row : rows)
     for (int r = 0; r < K_; ++r)
-      if (r != me_ && boxes_[static_cast<std::size_t>(r)].distance(row.x, dim_) <= halo_) {
+      if (near(r, row.x)) {
         ByteWriter& w = out[static_cast<std::size_t>(r)];
         w.scalar(static_cast<std::uint32_t>(row.bytes.size()));
         w.out.append(row.bytes);
       }
   const std::vector<std::string> from = exchange(std::move(out));
-  const std::size_t owned_now = rows.size();
-  rows.reserve(owned_now + count_rows(from));
+  const std::size_t owned_now = keep.size() + rows.size();
+  const std::size_t came = rows.size();
+  rows.reserve(came + count_rows(from));
   rows_of(from, true, rows);
-  build(std::move(rows));
+  rebuild(keep, rows, came);
   stats_.owned_max = std::max(stats_.owned_max, owned_now);
   stats_.ghosts_max = std::max(stats_.ghosts_max, owner_.size() - owned_now);
 }
@@ -804,10 +834,12 @@ Summary SplitRun::finish() {
   std::erase_if(part.per_agent,
                 [&](const AgentOutcome& a) { return !std::binary_search(mine.begin(), mine.end(), a.id); });
   st_ = State{};  // the run is over: room for the whole run's per-agent rows at rank 0
-  std::vector<std::string> parts = comm_.gather(pack(part));
+  std::string packed = pack(part);
+  if (me_ == 0) std::vector<AgentOutcome>().swap(part.per_agent);  // they are in the bytes too
+  std::vector<std::string> parts = comm_.gather(packed);
+  std::string().swap(packed);
   if (me_ != 0) return part;
   Summary s = std::move(part);
-  std::vector<AgentOutcome>().swap(s.per_agent);  // they are in parts[0] too
   s.per_agent.reserve(N_);
   s.arrived = 0;
   s.control = ControlStats{};

@@ -28,9 +28,7 @@ void fields(IO& io, Summary& s) {
   io.list(s.per_agent, [&](AgentOutcome& a) {
     io(a.arrival_time), io(a.path_length), io(a.final_error), io(a.radius), io(a.settling_bound);
     io(a.route);
-    std::int64_t id = static_cast<std::int64_t>(a.id);
-    io(id);
-    a.id = static_cast<std::uint64_t>(id);
+    io(a.id);
     io(a.added_at), io(a.removed_at), io(a.goal_set_at);
   });
   io(s.agents_changed), io(s.arrival_over_bound.median), io(s.arrival_over_bound.max);
@@ -40,8 +38,9 @@ void fields(IO& io, Summary& s) {
 
 std::string pack(const Summary& s) {
   Writer w;
-  Summary copy = s;  // fields() takes its fields by reference, for the reader's sake
-  fields(w, copy);
+  w.out.reserve(1024 + s.per_agent.size() * 96);  // an agent's row is 80 bytes without a route
+  // fields() takes its fields by reference, for the reader's sake; a Writer only reads them
+  fields(w, const_cast<Summary&>(s));
   return std::move(w.out);
 }
 
