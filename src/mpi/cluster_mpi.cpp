@@ -13,6 +13,7 @@
 
 #include <csignal>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -40,7 +41,7 @@ namespace {
 
 World g_world;
 
-constexpr int kRequest = 1, kAssign = 2;
+constexpr int kRequest = 1, kAssign = 2, kGather = 3;
 
 bool launched_by_mpi() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK"})
@@ -377,14 +378,29 @@ class MpiComm final : public split::Comm {
                    MPI_COMM_WORLD);
     return split_parts(all, counts);
   }
+  // Point to point, in pieces of at most kPiece bytes: MPI's counts and displacements are int,
+  // and what rank 0 gathers at the end of a split run (every agent's row of the summary, about
+  // 90 bytes each) passes 2 GiB past some 2.4e7 agents. Each part lands in its own string.
   std::vector<std::string> gather(const std::string& mine) override {
-    int n = count_of(mine.size());
-    std::vector<int> counts(rank() == 0 ? static_cast<std::size_t>(size()) : 0);
-    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-    std::string all(rank() == 0 ? total(counts) : 0, '\0');
-    MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(),
-                rank() == 0 ? displacements(counts).data() : nullptr, MPI_BYTE, 0, MPI_COMM_WORLD);
-    return rank() == 0 ? split_parts(all, counts) : std::vector<std::string>{};
+    constexpr std::uint64_t kPiece = std::uint64_t{1} << 30;
+    std::uint64_t n = mine.size();
+    std::vector<std::uint64_t> sizes(rank() == 0 ? static_cast<std::size_t>(size()) : 0);
+    MPI_Gather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    auto piece = [&](std::uint64_t at, std::uint64_t of) { return static_cast<int>(std::min(kPiece, of - at)); };
+    if (rank() != 0) {
+      for (std::uint64_t at = 0; at < n; at += kPiece)
+        MPI_Send(mine.data() + at, piece(at, n), MPI_BYTE, 0, kGather, MPI_COMM_WORLD);
+      return {};
+    }
+    std::vector<std::string> parts(sizes.size());
+    parts[0] = mine;
+    for (std::size_t r = 1; r < parts.size(); ++r) {
+      parts[r].resize(sizes[r]);
+      for (std::uint64_t at = 0; at < sizes[r]; at += kPiece)
+        MPI_Recv(parts[r].data() + at, piece(at, sizes[r]), MPI_BYTE, static_cast<int>(r), kGather, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE);
+    }
+    return parts;
   }
 };
 
