@@ -490,6 +490,7 @@ void SplitRun::rebalance() {
     if (owned(i) && q++ % stride == 0) w.raw(&st_.x[i * dim], dim);
   std::vector<double> x;
   for (const std::string& part : comm_.allgather(w.out)) {
+    if (part.empty()) continue;  // a process that owns no agent
     const std::size_t at = x.size();
     x.resize(at + part.size() / sizeof(double));
     std::memcpy(x.data() + at, part.data(), part.size() / sizeof(double) * sizeof(double));
