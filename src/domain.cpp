@@ -204,6 +204,7 @@ class SplitRun {
   State st_;
   Workspace ws_;
   std::vector<int> owner_;  ///< (local N) each slot's owner rank
+  std::size_t owned_count_ = 0;  ///< slots this process owns (owner_ == me_)
   std::vector<std::vector<std::size_t>> share_to_;    ///< per rank: owned slots that are its ghosts, by id
   std::vector<std::vector<std::size_t>> share_from_;  ///< per rank: ghost slots it owns, by id
   Tally tally_;             ///< of the state last evaluated, over every process
@@ -306,29 +307,6 @@ void SplitRun::rows_of(const std::vector<std::string>& from, bool ghosts, std::v
   }
 }
 
-// rows of `width` entries: row i takes row keep[i] (keep ascending, so in place), the rest go
-template <class T>
-void keep_rows(std::vector<T>& v, std::span<const std::size_t> keep, std::size_t width) {
-  if (v.empty()) return;
-  for (std::size_t i = 0; i < keep.size(); ++i)
-    if (keep[i] != i) std::copy_n(v.begin() + static_cast<long>(keep[i] * width), width, v.begin() + static_cast<long>(i * width));
-  v.resize(keep.size() * width);
-}
-
-// the same for a compressed list (start (N + 1), data): agent i's points follow it
-void keep_points(std::vector<std::uint32_t>& start, std::vector<double>& data, std::span<const std::size_t> keep,
-                 std::size_t dim) {
-  if (start.empty()) return;
-  std::vector<std::uint32_t> next(keep.size() + 1, 0);
-  for (std::size_t i = 0; i < keep.size(); ++i) {
-    const std::size_t from = start[keep[i]] * dim, count = (start[keep[i] + 1] - start[keep[i]]) * dim;
-    std::copy_n(data.begin() + static_cast<long>(from), count, data.begin() + static_cast<long>(next[i] * dim));
-    next[i + 1] = next[i] + static_cast<std::uint32_t>(count / dim);
-  }
-  data.resize(std::size_t{next.back()} * dim);
-  start.swap(next);
-}
-
 // The local model and state after a redistribution: the owned agents that stay keep all they
 // hold where they are (moved down to slots 0 .. keep.size() - 1), the rows (agents that came,
 // then ghosts) are appended, each in the order pack_row wrote it, and the neighbourhood is left
@@ -337,13 +315,10 @@ void SplitRun::rebuild(std::span<const std::size_t> keep, const std::vector<RowR
   const std::size_t dim = d(), kept = keep.size(), n = kept + rows.size();
   Scenario& s = ModelEdit::scenario(local_);
   Workspace::Impl& wi = ws_.impl();
-  for (auto* v : {&s.start, &s.goal}) keep_rows(*v, keep, dim);
-  for (auto* v : {&s.radius, &s.max_speed}) keep_rows(*v, keep, 1);
-  keep_points(s.waypoint_start, s.waypoints, keep, dim);
-  keep_points(s.route_start, s.route, keep, dim);
-  for_each_agent_array(st_, dim, [&](auto& v, std::size_t width) { keep_rows(v, keep, width); });
-  if (wi.within_step) keep_rows(wi.x_new, keep, dim); else wi.x_new.clear();
-  keep_rows(owner_, keep, 1);
+  permute_scenario(s, keep);  // keep ascending: in place
+  for_each_agent_array(st_, dim, [&](auto& v, std::size_t width) { permute_rows(v, keep, width); });
+  if (wi.within_step) permute_rows(wi.x_new, keep, dim); else wi.x_new.clear();
+  permute_rows(owner_, keep, 1);
 
   // an array of `width` values a row: room for every row at once
   auto append = [&](ByteReader& in, auto& v, std::size_t width) {
@@ -414,19 +389,11 @@ void SplitRun::sort_slots() {
   const std::size_t dim = d();
   const std::vector<std::size_t> order = morton_order(dim_, st_.x, st_.id);
   Workspace::Impl& wi = ws_.impl();
-  std::vector<double> x_new;
-  if (!wi.x_new.empty()) {
-    x_new.resize(wi.x_new.size());
-    for (std::size_t i = 0; i < order.size(); ++i)
-      std::copy_n(wi.x_new.begin() + static_cast<long>(order[i] * dim), dim, x_new.begin() + static_cast<long>(i * dim));
-  }
-  std::vector<int> owner(order.size());
-  for (std::size_t i = 0; i < order.size(); ++i) owner[i] = owner_[order[i]];
+  permute_rows(wi.x_new, order, dim);
+  permute_rows(owner_, order, 1);
   permute_agents(local_, st_, ws_, order);
   sorted_at_ = st_.steps;
   came_since_sort_ = 0;
-  wi.x_new.swap(x_new);
-  owner_.swap(owner);
 }
 
 // After a commit (migrate): every agent that left its box goes to the process whose box holds
@@ -464,6 +431,7 @@ void SplitRun::redistribute(bool migrate) {
   rows.reserve(came + count_rows(from));
   rows_of(from, true, rows);
   rebuild(keep, rows, came);
+  owned_count_ = owned_now;
   stats_.owned_max = std::max(stats_.owned_max, owned_now);
   stats_.ghosts_max = std::max(stats_.ghosts_max, owner_.size() - owned_now);
 }
@@ -624,7 +592,7 @@ void SplitRun::evaluate() {
     }
     const std::size_t bad = first_non_finite_velocity(s, st_, wi);
     if (bad < st_.id.size()) mine.bad = st_.id[bad];
-    mine.owned = mine.owned_most = static_cast<std::uint64_t>(std::count(owner_.begin(), owner_.end(), me_));
+    mine.owned = mine.owned_most = owned_count_;
     mine.grew = wi.barrier_grew;
     mine.interrupted = opt_.interrupt && opt_.interrupt->load(std::memory_order_relaxed);
     Tally all;
@@ -766,6 +734,7 @@ void SplitRun::start() {
   Workspace::Impl& wi = ws_.impl();
   wi.threads = std::max(opt_.threads, 1);
   owner_ = owners;
+  owned_count_ = static_cast<std::size_t>(std::count(owner_.begin(), owner_.end(), me_));
   index_shares();
   evaluate();
 }

@@ -114,7 +114,6 @@ void write_json_file(const fs::path& path, const nlohmann::ordered_json& doc,
     }
     out << "\n}\n";
   }
-  f.check();
   f.commit();
 }
 

@@ -15,33 +15,6 @@ namespace ftnav {
 
 namespace {
 
-// rows of `width` entries: row i of the result is row old_slot[i] of v (an empty v: none kept)
-template <class T>
-void permute_rows(std::vector<T>& v, std::span<const std::size_t> old_slot, std::size_t width) {
-  if (v.empty()) return;
-  std::vector<T> next(old_slot.size() * width);
-  for (std::size_t i = 0; i < old_slot.size(); ++i)
-    for (std::size_t k = 0; k < width; ++k) next[i * width + k] = v[old_slot[i] * width + k];
-  v.swap(next);
-}
-
-// a compressed list (start (N + 1), data): agent i's points follow it
-void permute_points(std::vector<std::uint32_t>& start, std::vector<double>& data,
-                    std::span<const std::size_t> old_slot, std::size_t dim) {
-  if (start.empty()) return;
-  std::vector<std::uint32_t> next_start(start.size(), 0);
-  std::vector<double> next;
-  next.reserve(data.size());
-  for (std::size_t i = 0; i < old_slot.size(); ++i) {
-    const std::size_t o = old_slot[i];
-    next.insert(next.end(), data.begin() + static_cast<long>(start[o] * dim),
-                data.begin() + static_cast<long>(start[o + 1] * dim));
-    next_start[i + 1] = static_cast<std::uint32_t>(next.size() / dim);
-  }
-  start.swap(next_start);
-  data.swap(next);
-}
-
 // the low 21 bits of v spread to every second (2D) or third (3D) bit
 std::uint64_t spread_bits(std::uint64_t v, int dim) {
   v &= 0x1fffff;
@@ -105,6 +78,33 @@ double nearest_locality(std::span<const std::size_t> nearest, std::span<const st
     ++counted;
   }
   return counted == 0 ? 1.0 : static_cast<double>(local) / static_cast<double>(counted);
+}
+
+void permute_points(std::vector<std::uint32_t>& start, std::vector<double>& data,
+                    std::span<const std::size_t> old_slot, std::size_t dim) {
+  if (start.empty()) return;
+  std::vector<std::uint32_t> next_start(old_slot.size() + 1, 0);
+  if (selects_in_place(old_slot)) {  // the points move down: each lands at or before where it was
+    for (std::size_t i = 0; i < old_slot.size(); ++i) {
+      const std::size_t o = old_slot[i], count = (start[o + 1] - start[o]) * dim;
+      if (next_start[i] != start[o])
+        std::copy_n(data.begin() + static_cast<long>(start[o] * dim), count, data.begin() + static_cast<long>(next_start[i] * dim));
+      next_start[i + 1] = next_start[i] + static_cast<std::uint32_t>(count / dim);
+    }
+    data.resize(std::size_t{next_start.back()} * dim);
+    start.swap(next_start);
+    return;
+  }
+  std::vector<double> next;
+  next.reserve(data.size());
+  for (std::size_t i = 0; i < old_slot.size(); ++i) {
+    const std::size_t o = old_slot[i];
+    next.insert(next.end(), data.begin() + static_cast<long>(start[o] * dim),
+                data.begin() + static_cast<long>(start[o + 1] * dim));
+    next_start[i + 1] = static_cast<std::uint32_t>(next.size() / dim);
+  }
+  start.swap(next_start);
+  data.swap(next);
 }
 
 std::vector<std::size_t> inverse_permutation(std::span<const std::size_t> p) {

@@ -6,8 +6,10 @@
 // near slots keep its loops in cache), its results do not.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -16,6 +18,34 @@
 #include "ftnav/step.hpp"
 
 namespace ftnav {
+
+/// Whether old_slot only selects rows (strictly ascending): then row i takes a row at or past
+/// i, and the rows move in place.
+inline bool selects_in_place(std::span<const std::size_t> old_slot) {
+  return std::adjacent_find(old_slot.begin(), old_slot.end(), std::greater_equal<>()) == old_slot.end();
+}
+
+/// Rows of `width` entries: row i takes row old_slot[i] of v, for a permutation or a selection
+/// of rows (which keeps only those; ascending, in place). An empty v stays empty.
+template <class T>
+void permute_rows(std::vector<T>& v, std::span<const std::size_t> old_slot, std::size_t width) {
+  if (v.empty()) return;
+  auto row = [&](std::vector<T>& of, std::size_t i) { return of.begin() + static_cast<long>(i * width); };
+  if (selects_in_place(old_slot)) {
+    for (std::size_t i = 0; i < old_slot.size(); ++i)
+      if (old_slot[i] != i) std::copy_n(row(v, old_slot[i]), width, row(v, i));
+    v.resize(old_slot.size() * width);
+    return;
+  }
+  std::vector<T> next(old_slot.size() * width);
+  for (std::size_t i = 0; i < old_slot.size(); ++i) std::copy_n(row(v, old_slot[i]), width, row(next, i));
+  v.swap(next);
+}
+
+/// The same for a compressed list (start (N + 1), data of dim entries a point): agent i's
+/// points follow it.
+void permute_points(std::vector<std::uint32_t>& start, std::vector<double>& data,
+                    std::span<const std::size_t> old_slot, std::size_t dim);
 
 /// The inverse of a permutation: slot_of[p[i]] = i (where each agent of `p` is now).
 std::vector<std::size_t> inverse_permutation(std::span<const std::size_t> p);
