@@ -33,9 +33,11 @@ void ObstacleMap::size_cells(double widest) {
   }
   // about one part per cell over the box, but no cell wider than `widest` (a query round an
   // agent, of a few d_c, then reads a few cells, most of them empty in a world of sparse
-  // obstacles), at most 2^22 cells
+  // obstacles), at most 2^22 cells. The box's sides count as at least `widest`: a flat box
+  // (one straight wall along an axis, 100 m by 0) once gave cells of 0.3 mm, the wall listed
+  // in 300,000 of them, and a step of two agents beside it took 3.5 ms sorting them.
   double volume = 1.0;
-  for (int k = 0; k < dim_; ++k) volume *= std::max(hi[k] - lo[k], 1e-9);
+  for (int k = 0; k < dim_; ++k) volume *= std::max(hi[k] - lo[k], widest);
   h_ = std::clamp(std::pow(volume / static_cast<double>(parts_.size()), 1.0 / dim_), 1e-6, widest);
   for (;;) {
     double cells = 1.0;
