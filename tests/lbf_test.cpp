@@ -513,8 +513,8 @@ TEST(LbfRun, LimitedAgentLeavesAPocketOfThree) {
 // their detours; turning left of the way to the goal as each nearest closes in, they go round
 // the centre without stopping.
 TEST(LbfRun, SidestepTurnsARingIntoARoundabout) {
-  const Summary with = run(load("circle-8", {"max_speed=5", "dt=0.005", "sidestep=35"}));
-  const Summary without = run(load("circle-8", {"max_speed=5", "dt=0.005"}));
+  const Summary with = run(load("circle-8", {"max_speed=5", "dt=0.005"}));  // sidestep 35 m, the default
+  const Summary without = run(load("circle-8", {"max_speed=5", "dt=0.005", "sidestep=0"}));
   report(with);
   report(without);
   ASSERT_TRUE(with.all_arrived && without.all_arrived) << with.stop_reason << ", " << without.stop_reason;
@@ -523,6 +523,40 @@ TEST(LbfRun, SidestepTurnsARingIntoARoundabout) {
   EXPECT_LT(with.makespan, without.makespan - 3.0);
   EXPECT_EQ(with.counters.safety_violations, 0);
   EXPECT_GE(with.min_distance, with.d_c);
+}
+
+// (o) issue 15: the sidestep turns only on a collision course. Two agents head-on in one lane
+// at 5 m/s pass without a deadlock window; two in lanes 10 m apart, which pass anyway, go
+// straight (before the collision course was asked for they turned and went 83.3 m for 80).
+// Beside a wall 3 m from the lane, within the clearance radius, nothing turns: the second
+// agent's left is the wall (doorway-40 at 2 m/s lost 3 of 40 agents to such turns).
+TEST(LbfRun, SidestepTurnsOnlyOnACollisionCourse) {
+  auto pair = [](double lane, const char* sidestep, const char* obstacles = "[]") {
+    const std::string doc = R"({"R": 60, "dt": 0.005, "t_end": 60, "max_speed": 5, "fence": false, "obstacles": )" +
+                            std::string(obstacles) + R"(, "agents": [
+      {"start": [-40, 0], "goal": [40, 0]}, {"start": [40, )" + std::to_string(lane) + R"(], "goal": [-40, )" +
+                            std::to_string(lane) + "]}]}";
+    return run(load(doc, {std::string("sidestep=") + sidestep}));
+  };
+  const char* wall = R"([{"segment": [[-50, -3], [50, -3]]}])";
+  const Summary walled = pair(0.0, "35", wall), walled_without = pair(0.0, "0", wall);
+  ASSERT_TRUE(walled.all_arrived && walled_without.all_arrived) << walled.stop_reason << ", " << walled_without.stop_reason;
+  EXPECT_EQ(walled.makespan, walled_without.makespan);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(walled.per_agent[i].path_length, walled_without.per_agent[i].path_length);
+  const Summary head_on = pair(0.0, "35"), head_on_without = pair(0.0, "0");
+  report(head_on);
+  report(head_on_without);
+  ASSERT_TRUE(head_on.all_arrived && head_on_without.all_arrived);
+  EXPECT_EQ(head_on.control.deadlocks_detected, 0);
+  EXPECT_GT(head_on_without.control.deadlocks_detected, 0);
+  EXPECT_LT(head_on.makespan, head_on_without.makespan - 1.0);
+  EXPECT_GE(head_on.min_distance, head_on.d_c);
+  const Summary lanes = pair(10.0, "35"), lanes_without = pair(10.0, "0");
+  ASSERT_TRUE(lanes.all_arrived && lanes_without.all_arrived);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(lanes.per_agent[i].path_length, lanes_without.per_agent[i].path_length) << "agent " << i;
+    EXPECT_LT(lanes.per_agent[i].path_length, 80.001) << "agent " << i;
+  }
 }
 
 // (h) determinism: two identical runs give identical summaries (without the wall clock)

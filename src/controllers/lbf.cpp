@@ -60,7 +60,7 @@ struct LbfOptions {
   bool goal_nominal = true;     ///< v_nom = -k1 ||e||^(alpha-1) e (goal); else the paper's gradient
   bool external_nominal = false;  ///< v_nom = the caller's (State::nominal): clearance levels only
   double clearance_radius = 4.0;   ///< [m] agents closer than this get a clearance row; set to 2 d_c
-  double sidestep = 0.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none
+  double sidestep = 35.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none
 };
 
 constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projection.hpp: kMaxRows)
@@ -210,24 +210,36 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   }
 
   // The sidestep under a speed limit (called only with option sidestep > 0), a traffic rule
-  // that turns a jam into a roundabout: when i's nearest agent j moves (not arrived) and closes on it, c = -u . (v_i - v_j) > 0 with
-  // both agents' velocities of the last step, and the gap d - d_c' is below H c / v_max (H =
-  // option sidestep [m]), the nominal gains f v_max to the left of the way to the goal,
-  // f = 1 - gap / (H c / v_max) in (0, 1]. Both agents of a head-on pair turn left and pass; a
-  // ring of agents bound for its centre turns the same way round it. The rows are unchanged:
-  // it moves the nominal only. Off by default: with H = 35 m the matched suite's circles of 8
-  // to 64 agents beat every baseline at 5, 2 and 1 m/s (circle-8 24.0 -> 20.1 s, circle-16
-  // 29.1 -> 20.3 s at 5 m/s, no detections), but dense-400 seed 4 at 5 m/s no longer arrives
-  // (stop 19; docs/controllers.md, "Sidestep").
+  // that turns a jam into a roundabout: when i's nearest agent j moves (not arrived) and closes
+  // on it, c = -u . (v_i - v_j) > 0 with both agents' velocities of the last step, on a
+  // collision course (at those velocities their closest approach comes within d_c of the
+  // safety distance), the gap d - d_c' is below H c / v_max (H = option sidestep [m]) and no
+  // obstacle lies within the clearance radius, the nominal gains f v_max to the left of the way
+  // to the goal, f = 1 - gap / (H c / v_max) in (0, 1]. Both agents of a head-on pair turn
+  // left and pass; a ring of agents bound for its centre turns the same way round it. The rows
+  // are unchanged: it moves the nominal only.
+  // With H = 35 m the matched suite's circles of 8 to 64 agents beat every baseline (circle-16
+  // at 5 m/s 29.1 -> 21.0 s, no detections); without the collision course, pairs that would
+  // pass anyway turned too (random-20 at 2 m/s 80.0 -> 81.7 s, paths 1.00 -> 1.04); beside
+  // walls it turned agents into them (doorway-40 at 2 m/s left 3 of 40 short), stop 25.
+  static constexpr double kSidestepCourse = 1.0;  ///< [d_c] the closest approach's margin
   template <int D>
   Vec<D> sidestep(const ControlInput& in, std::size_t i, std::size_t j, const BarrierTerms<D>& b, double limit) const {
     const State& st = in.state;
     if (!(b.e2 > 0.0) || j >= in.scenario.N() || st.arrived[j]) return Vec<D>::Zero();
+    // not beside a wall or an obstacle: a turn there runs into it (doorway-40 at 2 m/s: 37 of 40)
+    if (!in.neighborhood.obstacle.empty() && in.neighborhood.obstacle[i].distance < o_.clearance_radius) return Vec<D>::Zero();
     const Vec<D> v_i = st.arrived[i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(st.v.data(), i));
-    const double closing = -b.u.dot(v_i - Vec<D>(row<D>(st.v.data(), j)));  // [m/s]
-    const double reach = o_.sidestep * closing / limit;                      // [m]
-    const double gap = b.d - clearance_floor(in.scenario, i, j);
+    const Vec<D> w = v_i - Vec<D>(row<D>(st.v.data(), j));  // [m/s] relative velocity
+    const double closing = -b.u.dot(w);                       // [m/s]
+    const double reach = o_.sidestep * closing / limit;       // [m]
+    const double floor = clearance_floor(in.scenario, i, j);
+    const double gap = b.d - floor;
     if (!(closing > 0.0) || !(gap < reach)) return Vec<D>::Zero();
+    // closest approach of x_i - x_j = d u moving at w: at time t* = closing d / |w|^2 > 0
+    const Vec<D> p = b.d * b.u;
+    const double closest = (p + (closing * b.d / w.squaredNorm()) * w).norm();  // [m]
+    if (!(closest < floor + kSidestepCourse * in.scenario.params.d_c)) return Vec<D>::Zero();
     const double f = 1.0 - std::max(gap, 0.0) / reach;
     return f * limit * left_of<D>(Vec<D>(-b.e / std::sqrt(b.e2)));
   }
@@ -681,8 +693,8 @@ ControllerInfo controller_lbf() {
        O::choice("nominal", {"goal", "barrier", "external"},
                  "v_nom: the finite-time law towards the goal, the paper's gradient -k1 ||g||^(alpha-1) g, or the "
                  "caller's own each step (Simulation::set_nominal; then only the clearance rows are kept)"),
-       O::number("sidestep", "0 (none)", 0.0, 1e12,
-                 "[m] under a limit: a moving nearest agent closing at v_max within this gap turns the nominal to the left of "
+       O::number("sidestep", "35", 0.0, 1e12,
+                 "[m] under a limit: a moving nearest agent on a collision course, closing at v_max within this gap, turns the nominal to the left of "
                  "the way to the goal (closing slower: a gap as much shorter); 0: none"),
        O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row")
            .at_least("d_c", [](const Scenario& s) { return s.params.d_c; })},
