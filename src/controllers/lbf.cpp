@@ -60,7 +60,7 @@ struct LbfOptions {
   bool goal_nominal = true;     ///< v_nom = -k1 ||e||^(alpha-1) e (goal); else the paper's gradient
   bool external_nominal = false;  ///< v_nom = the caller's (State::nominal): clearance levels only
   double clearance_radius = 4.0;   ///< [m] agents closer than this get a clearance row; set to 2 d_c
-  double sidestep = 35.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none
+  double sidestep = 35.0;  ///< [m] under a limit, the gap within which a nearest agent closing at v_max starts a sidestep; 0: none (the default among obstacles)
 };
 
 constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projection.hpp: kMaxRows)
@@ -693,7 +693,7 @@ ControllerInfo controller_lbf() {
        O::choice("nominal", {"goal", "barrier", "external"},
                  "v_nom: the finite-time law towards the goal, the paper's gradient -k1 ||g||^(alpha-1) g, or the "
                  "caller's own each step (Simulation::set_nominal; then only the clearance rows are kept)"),
-       O::number("sidestep", "35", 0.0, 1e12,
+       O::number("sidestep", "35 (0 among obstacles)", 0.0, 1e12,
                  "[m] under a limit: a moving nearest agent on a collision course, closing at v_max within this gap, turns the nominal to the left of "
                  "the way to the goal (closing slower: a gap as much shorter); 0: none"),
        O::number("clearance_radius", "2 d_c", 0.0, 1e12, "[m] agents closer than this get a clearance row")
@@ -709,7 +709,10 @@ ControllerInfo controller_lbf() {
         opt.deadlock_window = o.number("deadlock_window", opt.deadlock_window);
         opt.deadlock_progress = o.number("deadlock_progress", opt.deadlock_progress);
         opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
-        opt.sidestep = o.number("sidestep", opt.sidestep);
+        // the sidestep by default in open space only: among obstacles it lost agents between
+        // pillars (pillars-100 at 2 m/s 1750 -> 1713 of 2000 home, pillars-20 18 of 20), stop 25
+        const bool open = s.obstacles.empty() && s.workspace != WorkspaceShape::box;
+        opt.sidestep = o.number("sidestep", open ? opt.sidestep : 0.0);
         opt.goal_nominal = o.choice("nominal") == "goal";
         opt.external_nominal = o.choice("nominal") == "external";
         return std::make_unique<Lbf>(s, opt);
