@@ -207,7 +207,7 @@ bool shortest_path(const Graph& g, const ObstacleMap& map, const double* from, c
 void plan_routes(Scenario& s) {
   s.route = s.waypoints;
   s.route_start = s.waypoint_start;
-  if (s.routing != "visibility" || (s.obstacles.empty() && s.workspace != WorkspaceShape::box)) return;
+  if (s.routing != "visibility" || !s.has_obstacles()) return;
   const std::size_t n = s.N(), dim = static_cast<std::size_t>(s.dimension);
   const ObstacleMap map(s);
   // one graph per clearance rounded up to kQuantum (agents of nearly one radius share it; its

@@ -227,7 +227,7 @@ struct AgentTable {
 
   void apply(const Event& e) {
     const std::size_t dim = static_cast<std::size_t>(s.dimension);
-    const bool routing = s.routing == "visibility" && (!s.obstacles.empty() || s.workspace == WorkspaceShape::box);
+    const bool routing = s.routing == "visibility" && s.has_obstacles();
     if (e.kind == Event::Kind::set_goal) {
       const std::size_t i = slot(e.agent);
       std::copy(e.goal.begin(), e.goal.end(), s.goal.begin() + static_cast<long>(i * dim));
@@ -524,7 +524,7 @@ void check(const Scenario& s0, const Frames& f, std::size_t worst, VerifyReport&
   const std::size_t frames = f.t.size();
   AgentTable table(s0);
   const Scenario& s = table.s;
-  r.obstacles = verify_world::has_obstacles(s);
+  r.obstacles = s.has_obstacles();
   r.min_obstacle_clearance = r.min_clearance = r.min_distance = r.path_min_distance =
       std::numeric_limits<double>::infinity();
   std::vector<std::size_t> nearest, nearest_prev, prev_row;

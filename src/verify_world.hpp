@@ -20,7 +20,4 @@ constexpr std::uint32_t kWall = std::numeric_limits<std::uint32_t>::max();
 /// The obstacle point nearest to x (dimension numbers). O(every vertex).
 Nearest nearest_obstacle(const Scenario& s, const double* x);
 
-/// The world has obstacles or walls.
-inline bool has_obstacles(const Scenario& s) { return !s.obstacles.empty() || s.workspace == WorkspaceShape::box; }
-
 }  // namespace ftnav::verify_world

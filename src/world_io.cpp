@@ -170,7 +170,7 @@ std::string obstacle_name(const Scenario& s, std::uint32_t obstacle) {
 void check_obstacle_clearance(const Scenario& s, const std::vector<double>& x,
                               const std::function<std::size_t(std::size_t)>& agent_of,
                               const std::function<std::string(std::size_t)>& name) {
-  if (s.obstacles.empty() && s.workspace != WorkspaceShape::box) return;
+  if (!s.has_obstacles()) return;
   const ObstacleMap map(s);
   const std::size_t dim = static_cast<std::size_t>(s.dimension), count = x.size() / dim;
   for (std::size_t q = 0; q < count; ++q) {

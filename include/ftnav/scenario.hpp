@@ -97,6 +97,8 @@ struct Scenario {
   /// x (dimension numbers) is inside the workspace: within R of the origin (disk), in the
   /// box, or anywhere (none).
   bool in_workspace(const double* x) const;
+  /// The world has obstacles or walls (a box workspace's faces).
+  bool has_obstacles() const { return !obstacles.empty() || workspace == WorkspaceShape::box; }
   /// The safety clearance of agent i to an obstacle [m]: r_i + m, evaluated as
   /// d_c + (r_i - r) - r, the safety distance to a static neighbour of radius 0.
   double obstacle_clearance(std::size_t i) const { return params.d_c + (radius_of(i) - params.r) - params.r; }

@@ -711,8 +711,7 @@ ControllerInfo controller_lbf() {
         opt.clearance_radius = o.number("clearance_radius", 2.0 * s.params.d_c);
         // the sidestep by default in open space only: among obstacles it lost agents between
         // pillars (pillars-100 at 2 m/s 1750 -> 1713 of 2000 home, pillars-20 18 of 20), stop 25
-        const bool open = s.obstacles.empty() && s.workspace != WorkspaceShape::box;
-        opt.sidestep = o.number("sidestep", open ? opt.sidestep : 0.0);
+        opt.sidestep = o.number("sidestep", s.has_obstacles() ? 0.0 : opt.sidestep);
         opt.goal_nominal = o.choice("nominal") == "goal";
         opt.external_nominal = o.choice("nominal") == "external";
         return std::make_unique<Lbf>(s, opt);
