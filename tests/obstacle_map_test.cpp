@@ -237,5 +237,30 @@ TEST(ObstacleMap, ThousandsOfEdgesCostAFarAgentNothing) {
   EXPECT_LT(reported, 40);
 }
 
+TEST(ObstacleMap, AWallAlongAnAxisIsListedInFewCells) {
+  // one straight wall along the x axis: its parts' bounding box is flat (100 m by 0). Sized by
+  // that box's area alone, the cells came out 0.3 mm wide and the wall was listed in 300,000
+  // of them (3.5 ms a step for two agents beside it); each side counts as at least a cell's
+  // widest, so the map stays small and its queries as exact
+  const Scenario s = scenario_from_json(nlohmann::json::parse(R"({
+    "name": "wall", "R": 200, "fence": false, "obstacles": [{"segment": [[-50, 0], [50, 0]]}],
+    "agents": [{"start": [-40, 3], "goal": [40, 3]}, {"start": [40, -3], "goal": [-40, -3]}]
+  })"),
+                                        "test");
+  const ObstacleMap map(s);
+  EXPECT_LT(map.memory_bytes(), std::size_t{64} << 10);
+  for (double x : {-49.0, -10.0, 0.0, 33.3, 49.0}) {
+    const double beside[2] = {x, 1.5}, far[2] = {x, 6.0};
+    int reported = 0;
+    map.for_each_near(beside, 2.0, [&](const ObstacleContact& c) {
+      ++reported;
+      EXPECT_NEAR(c.distance, 1.5, 1e-12);
+    });
+    EXPECT_EQ(reported, 1) << "x = " << x;
+    map.for_each_near(far, 2.0, [&](const ObstacleContact&) { ++reported; });
+    EXPECT_EQ(reported, 1) << "x = " << x;
+  }
+}
+
 }  // namespace
 }  // namespace ftnav
