@@ -29,9 +29,10 @@
 // levels only while they cost no progress (delays_far). Deadlocks (no progress over a window,
 // unless the nearest agent progressed: yielding) get a detour: a tangential push with a
 // rotational sense round the nearest agent (in a notch, round the first pressing agent whose
-// tangent is free: detour_side; the other sense after a detour that did not free it), starting
-// at level 2, with the clearance still hard; under a limit only round a near agent, and lasting
-// until the agent is closer to its goal than where it began (docs/controllers.md, "Deadlocks").
+// tangent is free: detour_side; the other sense after a detour that did not free it, or after
+// a detection no closer to the goal than the last), starting at level 2, with the clearance
+// still hard; under a limit only round a near agent, and lasting until the agent is closer to
+// its goal than where it began (docs/controllers.md, "Deadlocks").
 #include <algorithm>
 #include <cmath>
 
@@ -73,6 +74,7 @@ struct Memory {
   double detour_left = 0.0;   ///< [s] > 0 while detouring
   bool detoured = false;      ///< detected and not yet resolved
   double detour_error = 0.0;  ///< [m] distance to the goal when the detour began
+  double detection_error = std::numeric_limits<double>::quiet_NaN();  ///< [m] distance to the goal at the last detection
   std::uint32_t detour_windows = 0;  ///< windows the detour has lasted
   std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
   std::uint32_t yield_windows = 0;  ///< windows in a row without progress while its nearest progressed
@@ -215,14 +217,44 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // collision course (at those velocities their closest approach comes within d_c of the
   // safety distance), the gap d - d_c' is below H c / v_max (H = option sidestep [m]) and no
   // obstacle lies within the clearance radius, the nominal gains f v_max to the left of the way
-  // to the goal, f = 1 - gap / (H c / v_max) in (0, 1]. Both agents of a head-on pair turn
-  // left and pass; a ring of agents bound for its centre turns the same way round it. The rows
-  // are unchanged: it moves the nominal only.
+  // to the goal, f = 1 - gap / (H c / v_max) in (0, 1]; in a converging front (below) the
+  // reach is kFront H c / v_max. Both agents of a head-on pair turn left and pass; a ring of
+  // agents bound for its centre turns the same way round it. The rows are unchanged: it moves
+  // the nominal only.
   // With H = 35 m the matched suite's circles of 8 to 64 agents beat every baseline (circle-16
   // at 5 m/s 29.1 -> 21.0 s, no detections); without the collision course, pairs that would
   // pass anyway turned too (random-20 at 2 m/s 80.0 -> 81.7 s, paths 1.00 -> 1.04); beside
   // walls it turned agents into them (doorway-40 at 2 m/s left 3 of 40 short), stop 25.
   static constexpr double kSidestepCourse = 1.0;  ///< [d_c] the closest approach's margin
+  static constexpr double kFront = 4.0;  ///< the reach's factor in a converging front
+
+  // A converging front: besides the nearest agent j, another moving agent within the clearance
+  // radius of i closes on it on a collision course (closest approach within kSidestepCourse
+  // d_c of their safety distance). A ring bound for its centre is one from its first step, its
+  // neighbours 3 m apart closing slowly (0.25 m/s on circle-128 at 5 m/s, 0.12 on circle-256):
+  // with the reach H c / v_max alone circle-256's ring did not turn until it jammed (139 s),
+  // with 4 H it turns as one (82.9 s). A longer reach for every pair cost the crowds, where slow
+  // closers are streams that merge (dense-200 at 2 m/s 113 -> 125 s with H = 150 m), stop 26.
+  template <int D>
+  bool converging_front(const ControlInput& in, std::size_t i, std::size_t j, const Vec<D>& v_i) const {
+    const Scenario& s = in.scenario;
+    const State& st = in.state;
+    const std::size_t n = s.N();
+    const Vec<D> x_i = row<D>(st.x.data(), i);
+    bool found = false;
+    in.grid.for_each_within(x_i.data(), o_.clearance_radius + 2.0 * excess_, [&](std::size_t k, double d2) {
+      if (found || k == i || k == j || k >= n || st.arrived[k]) return;
+      const double d = std::sqrt(d2);
+      if (!(d > 0.0) || d > reach_of(s, i, k)) return;
+      const Vec<D> p = x_i - Vec<D>(row<D>(st.x.data(), k));
+      const Vec<D> w = v_i - Vec<D>(row<D>(st.v.data(), k));
+      const double closing = -p.dot(w) / d;
+      if (!(closing > 0.0)) return;
+      const double closest = (p + (closing * d / w.squaredNorm()) * w).norm();
+      found = closest < clearance_floor(s, i, k) + kSidestepCourse * s.params.d_c;
+    });
+    return found;
+  }
   template <int D>
   Vec<D> sidestep(const ControlInput& in, std::size_t i, std::size_t j, const BarrierTerms<D>& b, double limit) const {
     const State& st = in.state;
@@ -235,12 +267,14 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const double reach = o_.sidestep * closing / limit;       // [m]
     const double floor = clearance_floor(in.scenario, i, j);
     const double gap = b.d - floor;
-    if (!(closing > 0.0) || !(gap < reach)) return Vec<D>::Zero();
+    if (!(closing > 0.0) || !(gap < kFront * reach)) return Vec<D>::Zero();
     // closest approach of x_i - x_j = d u moving at w: at time t* = closing d / |w|^2 > 0
     const Vec<D> p = b.d * b.u;
     const double closest = (p + (closing * b.d / w.squaredNorm()) * w).norm();  // [m]
     if (!(closest < floor + kSidestepCourse * in.scenario.params.d_c)) return Vec<D>::Zero();
-    const double f = 1.0 - std::max(gap, 0.0) / reach;
+    const double front = converging_front<D>(in, i, j, v_i) ? kFront : 1.0;
+    if (!(gap < front * reach)) return Vec<D>::Zero();
+    const double f = 1.0 - std::max(gap, 0.0) / (front * reach);
     return f * limit * left_of<D>(Vec<D>(-b.e / std::sqrt(b.e2)));
   }
 
@@ -656,8 +690,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       } else if (yielding && m.detour_left == 0.0 && m.yield_windows < kYieldWindows) {
         ++m.yield_windows;
       } else if (!progressed && m.detour_left == 0.0) {
-        // the last detour ran out without freeing it: the next goes round the other way
-        if (m.detoured) m.sense = -m.sense;
+        // the last detour ran out without freeing it: the next goes round the other way; so
+        // does one detected again no closer to its goal than at the last detection (a detour
+        // that ended 1.1 m closer, in a dead end of a pocket of arrived agents, shuttled
+        // agent 296 of dense-400-5 at 1 m/s between it and the pocket's middle for 600 s)
+        if (m.detoured || err >= m.detection_error - need) m.sense = -m.sense;
+        m.detection_error = err;
         ++counts.deadlocks_detected;
         m.detoured = true;
         m.detour_until = t + o_.deadlock_window;
