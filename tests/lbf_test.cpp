@@ -10,6 +10,7 @@
 //      determinism, and the escapes and rules of the limited lbf (issue 15).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -557,6 +558,40 @@ TEST(LbfRun, SidestepTurnsOnlyOnACollisionCourse) {
     EXPECT_EQ(lanes.per_agent[i].path_length, lanes_without.per_agent[i].path_length) << "agent " << i;
     EXPECT_LT(lanes.per_agent[i].path_length, 80.001) << "agent " << i;
   }
+}
+
+// A converging front: agents on an arc of radius 100 m, 3 m apart, bound for their antipodes
+// close on their neighbours at most at 0.15 m/s (less as B's rows spread them), so the pair's
+// reach H c / v_max (at most 1.05 m) is short of their gap (1 m, as the two show: they go
+// exactly as without a sidestep). Three are a front (the middle one has a second neighbour
+// closing on a collision course): the reach is 4 H and the middle one turns left of the way to
+// the centre from the first steps, as a ring must (circle-256 at 5 m/s: 139 s without the
+// front, 82.9 s with it).
+TEST(LbfRun, SidestepTurnsAConvergingFront) {
+  // the agents' positions after 2 s, by id
+  auto arc = [](int count, const char* sidestep) {
+    nlohmann::json agents = nlohmann::json::array();
+    for (int k = 0; k < count; ++k) {
+      const double a = 0.03 * (k - 0.5 * (count - 1));  // 3 m apart on the arc
+      agents.push_back({{"start", {100 * std::cos(a), 100 * std::sin(a)}}, {"goal", {-100 * std::cos(a), -100 * std::sin(a)}}});
+    }
+    const nlohmann::json doc = {{"R", 150}, {"dt", 0.005}, {"t_end", 2}, {"max_speed", 5}, {"fence", false}, {"agents", agents}};
+    Simulation sim(load(doc.dump(), {std::string("sidestep=") + sidestep}), "lbf");
+    while (sim.step()) {
+    }
+    std::vector<std::array<double, 2>> x(count);
+    const State& st = sim.state();
+    for (std::size_t i = 0; i < st.id.size(); ++i) x[st.id[i]] = {st.x[2 * i], st.x[2 * i + 1]};
+    return x;
+  };
+  const auto pair = arc(2, "35"), pair_without = arc(2, "0");
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(pair[k][0], pair_without[k][0]) << "agent " << k;
+    EXPECT_EQ(pair[k][1], pair_without[k][1]) << "agent " << k;
+  }
+  const auto front = arc(3, "35"), front_without = arc(3, "0");
+  EXPECT_LT(front[1][0], 91.0);  // 2 s towards the centre at about 5 m/s
+  EXPECT_LT(front[1][1], front_without[1][1] - 0.5);  // left of the way to the centre, (-1, 0), is -y
 }
 
 // (h) determinism: two identical runs give identical summaries (without the wall clock)

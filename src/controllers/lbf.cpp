@@ -691,10 +691,13 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         ++m.yield_windows;
       } else if (!progressed && m.detour_left == 0.0) {
         // the last detour ran out without freeing it: the next goes round the other way; so
-        // does one detected again no closer to its goal than at the last detection (a detour
-        // that ended 1.1 m closer, in a dead end of a pocket of arrived agents, shuttled
-        // agent 296 of dense-400-5 at 1 m/s between it and the pocket's middle for 600 s)
-        if (m.detoured || err >= m.detection_error - need) m.sense = -m.sense;
+        // does one detected again beside an arrived agent no closer to its goal than at the
+        // last detection (a detour that ended 1.1 m closer, in a dead end of a pocket of
+        // arrived agents, shuttled agent 296 of dense-400-5 at 1 m/s between it and the
+        // pocket's middle for 600 s). Beside moving agents, which free the way in their time,
+        // it turned agents of a doorway's queue to and fro: doorway-40 at 2 m/s, 40 -> 31 home
+        const bool still = j >= n || in.state.arrived[j];
+        if (m.detoured || (still && err >= m.detection_error - need)) m.sense = -m.sense;
         m.detection_error = err;
         ++counts.deadlocks_detected;
         m.detoured = true;
