@@ -452,6 +452,25 @@ TEST(LbfRun, LimitedAgentLeavesANotchAndAPocketOfStaticAgents) {
   }
 }
 
+// (i2) issue 15: a re-detection beside arrived agents, no closer to the goal than the last one,
+// goes round the other way. The four arrived agents round agent 296 of dense-400-5 at 1 m/s (as
+// static agents, positions of t = 225 s to 1 cm): it came in from the north, the gaps towards its
+// goal (south) are narrower than 2 d_c. The first detour (left) runs its 40 windows out and the
+// agent is counted free; detected again where it was, it turns right and is home at 84.9 s.
+// Without the turn it shuttled for the rest of the run in dense-400 and here arrives at 175.9 s
+// (with the positions to 0.1 mm, never in 300 s).
+TEST(LbfRun, LimitedRedetectionInAPocketTurnsTheOtherWay) {
+  const Summary r = run(load(R"({"R": 98, "dt": 0.01, "t_end": 100, "max_speed": 1, "fence": false,
+    "static_agents": [{"position": [11.67, -52.3]}, {"position": [9.0, -50.03]}, {"position": [14.56, -51.28]},
+                      {"position": [12.2, -47.09]}],
+    "agents": [{"start": [11.66, -49.65], "goal": [19.66, -78.38]}]})"));
+  report(r);
+  EXPECT_TRUE(r.all_arrived) << r.stop_reason;
+  EXPECT_GE(r.control.deadlocks_detected, 2);  // detected, freed, detected again, turned
+  EXPECT_EQ(r.counters.safety_violations, 0);
+  EXPECT_GE(r.min_distance, r.d_c);
+}
+
 // (j) issue 15: a detour under a limit pushes round a neighbour within the clearance radius
 // only. Pushed round its nearest agent 15-18 m away, one agent of random-20-51 at 5 m/s was
 // carried 15 s from its goal and did not arrive in 60 s.
