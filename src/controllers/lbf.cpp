@@ -34,6 +34,7 @@
 // still hard; under a limit only round a near agent, and lasting until the agent is closer to
 // its goal than where it began (docs/controllers.md, "Deadlocks").
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 
 #include "solvers/clearance_rows.hpp"
@@ -66,20 +67,22 @@ struct LbfOptions {
 
 constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projection.hpp: kMaxRows)
 
-/// Deadlock bookkeeping of one agent.
+/// Deadlock bookkeeping of one agent: 64 bytes (doubles first, then the counters and flags,
+/// so that no padding sits between them), one per agent.
 struct Memory {
   double check_time = std::numeric_limits<double>::quiet_NaN();  ///< [s] start of the window
   double check_error = 0.0;   ///< [m] distance to the goal then
   double detour_until = 0.0;  ///< [s]
   double detour_left = 0.0;   ///< [s] > 0 while detouring
-  bool detoured = false;      ///< detected and not yet resolved
   double detour_error = 0.0;  ///< [m] distance to the goal when the detour began
   double detection_error = std::numeric_limits<double>::quiet_NaN();  ///< [m] distance to the goal at the last detection
   std::uint32_t detour_windows = 0;  ///< windows the detour has lasted
   std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
   std::uint32_t yield_windows = 0;  ///< windows in a row without progress while its nearest progressed
-  double sense = 1.0;         ///< the detour's side: +1 left tangents, -1 right ones
+  bool detoured = false;      ///< detected and not yet resolved
+  std::int8_t sense = 1;      ///< the detour's side: +1 left tangents, -1 right ones
 };
+static_assert(sizeof(Memory) == 64);
 
 /// lbf's memory between steps (deadlock windows) and its scratch.
 struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
@@ -697,7 +700,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         // pocket's middle for 600 s). Beside moving agents, which free the way in their time,
         // it turned agents of a doorway's queue to and fro: doorway-40 at 2 m/s, 40 -> 31 home
         const bool still = j >= n || in.state.arrived[j];
-        if (m.detoured || (still && err >= m.detection_error - need)) m.sense = -m.sense;
+        if (m.detoured || (still && err >= m.detection_error - need)) m.sense = static_cast<std::int8_t>(-m.sense);
         m.detection_error = err;
         ++counts.deadlocks_detected;
         m.detoured = true;

@@ -10,6 +10,7 @@ void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
                     std::span<const std::uint64_t> id) {
   enum : std::uint8_t { kTodo = 0, kOnStack = 1, kDone = 2 };
   tasks.clear();
+  if (tasks.capacity() < n) tasks.reserve(n);  // at most one task per agent: no growth past n
   if (stack.capacity() < n) stack.reserve(n);  // a chain is at most n long: no allocation later
   state.assign(n, kTodo);
   for (std::size_t i = 0; i < n; ++i)

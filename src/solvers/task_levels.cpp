@@ -9,6 +9,7 @@ void order_by_level(std::size_t n, std::vector<NeighborTask>& tasks, std::vector
   std::vector<std::uint32_t>& agent_level = scratch.agent_level;
   std::vector<std::uint32_t>& task_level = scratch.task_level;
   agent_level.resize(n);
+  if (task_level.capacity() < n) task_level.reserve(n);  // tasks.size() <= n
   task_level.resize(tasks.size());
   // one pass in the given order: a follower's nearest is solved by an earlier task
   std::uint32_t levels = 0;
