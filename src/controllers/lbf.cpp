@@ -231,6 +231,15 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   static constexpr double kSidestepCourse = 1.0;  ///< [d_c] the closest approach's margin
   static constexpr double kFront = 4.0;  ///< the reach's factor in a converging front
 
+  // p = x_i - x_k (||p|| = d) changing at w, closing at c = -p . w / d > 0: on a collision
+  // course when the closest approach, at t* = c d / |w|^2, comes within kSidestepCourse d_c of
+  // their safety distance `floor` [m]
+  template <int D>
+  static bool on_collision_course(const Vec<D>& p, const Vec<D>& w, double d, double closing, double floor, double d_c) {
+    const double closest = (p + (closing * d / w.squaredNorm()) * w).norm();  // [m]
+    return closest < floor + kSidestepCourse * d_c;
+  }
+
   // A converging front: besides the nearest agent j, another moving agent within the clearance
   // radius of i closes on it on a collision course (closest approach within kSidestepCourse
   // d_c of their safety distance). A ring bound for its centre is one from its first step, its
@@ -252,9 +261,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       const Vec<D> p = x_i - Vec<D>(row<D>(st.x.data(), k));
       const Vec<D> w = v_i - Vec<D>(row<D>(st.v.data(), k));
       const double closing = -p.dot(w) / d;
-      if (!(closing > 0.0)) return;
-      const double closest = (p + (closing * d / w.squaredNorm()) * w).norm();
-      found = closest < clearance_floor(s, i, k) + kSidestepCourse * s.params.d_c;
+      found = closing > 0.0 && on_collision_course<D>(p, w, d, closing, clearance_floor(s, i, k), s.params.d_c);
     });
     return found;
   }
@@ -271,10 +278,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const double floor = clearance_floor(in.scenario, i, j);
     const double gap = b.d - floor;
     if (!(closing > 0.0) || !(gap < kFront * reach)) return Vec<D>::Zero();
-    // closest approach of x_i - x_j = d u moving at w: at time t* = closing d / |w|^2 > 0
-    const Vec<D> p = b.d * b.u;
-    const double closest = (p + (closing * b.d / w.squaredNorm()) * w).norm();  // [m]
-    if (!(closest < floor + kSidestepCourse * in.scenario.params.d_c)) return Vec<D>::Zero();
+    if (!on_collision_course<D>(Vec<D>(b.d * b.u), w, b.d, closing, floor, in.scenario.params.d_c)) return Vec<D>::Zero();
     const double front = converging_front<D>(in, i, j, v_i) ? kFront : 1.0;
     if (!(gap < front * reach)) return Vec<D>::Zero();
     const double f = 1.0 - std::max(gap, 0.0) / (front * reach);
