@@ -64,7 +64,7 @@ if(FTNAV_GOLDEN_PYTHON AND TARGET ftnav)
   # ftnav under mpirun (tests/mpi/mpi_test.py, docs/scale-out.md), one ctest per check. Built
   # without MPI, the checks under mpirun are skipped (77) with a message and the refusal to run
   # as K copies is checked; with MPI but no mpirun on the machine, skipped too
-  set(_mpi_checks suite_circle suite_paper compare_3d run_split run_split_threads run_split_rebalanced run_refuses bad_input
+  set(_mpi_checks suite_circle suite_paper compare_3d run_split run_split_dense run_split_threads run_split_rebalanced run_refuses bad_input
                   one_process_commands other_build rank_dies run_rank_dies
                   no_mpi_refuses_copies)
   if(FTNAV_HAVE_MPI)

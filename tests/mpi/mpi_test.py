@@ -146,8 +146,11 @@ SPLIT_CASES = [
     ("rvo2-roadmap", "orca", (3,), ["t_end=8"]),       # routes through waypoints
     ("random-200", "orca", (2, 4), ["certified=true", "t_end=3"]),  # 12091 rejected steps, halved everywhere
     ("random-100", "lbf-paper", (3, 4), ["certified=true", "t_end=1"]),  # 5040
-] + [(f"random-200-{seed}", c, (1 + seed % 4,), ["R=98", "t_end=6"])  # dense-200, seeds 1-10
-     for seed in range(1, 11) for c in ("lbf", "orca", "cbf-qp")]
+]
+# dense-200, seeds 1-10: a check of its own (run_split_dense), so that neither check nears ctest's
+# timeout of 600 s beside other tests (together they took 420 s, and once over 600 s, in ctest -j2)
+DENSE_SPLIT_CASES = [(f"random-200-{seed}", c, (1 + seed % 4,), ["R=98", "t_end=6"])
+                     for seed in range(1, 11) for c in ("lbf", "orca", "cbf-qp")]
 
 
 def check_split(exe, tmp, scenario, controller, ranks, sets, extra=()):
@@ -175,6 +178,14 @@ def test_run_split(exe, tmp):
     """one swarm split across ranks: trajectory.csv, distances.csv, scenario.json and summary.json
     as one process writes them, for every controller that splits, 2D and 3D"""
     for scenario, controller, ranks, sets in SPLIT_CASES:
+        if problem := check_split(exe, tmp, scenario, controller, ranks, sets):
+            return problem
+    return None
+
+
+def test_run_split_dense(exe, tmp):
+    """the same for dense-200's seeds 1-10 (R = 98 m), lbf, orca and cbf-qp"""
+    for scenario, controller, ranks, sets in DENSE_SPLIT_CASES:
         if problem := check_split(exe, tmp, scenario, controller, ranks, sets):
             return problem
     return None
@@ -300,7 +311,7 @@ def test_no_mpi_refuses_copies(exe, tmp):
     return one_line_error(r, 2, "built without MPI") or (os.path.exists(out) and f"{out} was made")
 
 
-WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_run_split, test_run_split_threads,
+WITH_MPI = [test_suite_circle, test_suite_paper, test_compare_3d, test_run_split, test_run_split_dense, test_run_split_threads,
             test_run_split_rebalanced,
             test_run_refuses, test_bad_input, test_one_process_commands, test_other_build, test_rank_dies,
             test_run_rank_dies]
