@@ -129,11 +129,7 @@ struct SafetyFilter::Impl {
   std::vector<double> crowd_b;          ///< (N x kCrowd) [m/s]
   std::vector<std::uint8_t> crowd_count;  ///< (N) rows in use
   std::vector<std::uint8_t> arrived;    ///< (N) all 0: every kinetic agent moves
-  std::vector<NeighborTask> tasks;
-  std::vector<std::uint8_t> order_state;
-  std::vector<std::uint32_t> order_stack;
-  std::vector<std::size_t> level_start;
-  TaskLevelScratch level_scratch;
+  TaskOrder order;                      ///< the tasks by level
   std::vector<std::uint8_t> offends;    ///< (N) the step check's verdict of each agent
   std::vector<double> partials;         ///< reduction scratch
 
@@ -382,13 +378,13 @@ void SafetyFilter::Impl::run(std::span<const double> x, std::span<const double> 
   arrived.assign(n, 0);
   offends.assign(n, 0);
   parallel_for_in(grid.order(), [&](std::size_t i) { p.gather(i); });
-  neighbor_order(n, nearest, arrived, tasks, order_state, order_stack);
-  order_by_level(n, tasks, level_start, level_scratch);
-  for (std::size_t l = 0; l + 1 < level_start.size(); ++l)
-    parallel_for(level_start[l + 1] - level_start[l], [&](std::size_t q) {
-      const NeighborTask& t = tasks[level_start[l] + q];
-      if (t.kind == NeighborTask::kPair) p.solve_pair(t.i, t.j);
-      else p.solve_single(t.i, t.j);
+  neighbor_order(n, nearest, arrived, order);
+  order_by_level(n, order);
+  for (std::size_t l = 0; l < order.levels(); ++l)
+    parallel_for(order.level_size(l), [&](std::size_t q) {
+      const NeighborTask& t = order.task(l, q);
+      if (t.kind == NeighborTask::kPair) p.solve_pair(t.i(), t.j());
+      else p.solve_single(t.i(), t.j());
     });
   // the step check, until no pair offends (each round stops at least one more agent)
   for (;;) {

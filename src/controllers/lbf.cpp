@@ -72,37 +72,32 @@ constexpr int kCrowd = 4;  ///< at most this many crowd rows per agent (projecti
 struct Memory {
   double check_time = std::numeric_limits<double>::quiet_NaN();  ///< [s] start of the window
   double check_error = 0.0;   ///< [m] distance to the goal then
-  double detour_until = 0.0;  ///< [s]
-  double detour_left = 0.0;   ///< [s] > 0 while detouring
+  double detour_until = 0.0;  ///< [s] end of the detour's window
   double detour_error = 0.0;  ///< [m] distance to the goal when the detour began
   double detection_error = std::numeric_limits<double>::quiet_NaN();  ///< [m] distance to the goal at the last detection
   std::uint32_t detour_windows = 0;  ///< windows the detour has lasted
   std::uint32_t check_leg = 0;  ///< the route leg of the window (a new leg starts a new window)
   std::uint32_t yield_windows = 0;  ///< windows in a row without progress while its nearest progressed
   bool detoured = false;      ///< detected and not yet resolved
+  bool detouring = false;     ///< inside a detour's window: detour_until - t > 0 at the last check
   std::int8_t sense = 1;      ///< the detour's side: +1 left tangents, -1 right ones
 };
-static_assert(sizeof(Memory) == 64);
+static_assert(sizeof(Memory) == 56);
 
 /// lbf's memory between steps (deadlock windows) and its scratch.
 struct LbfWorkspace final : ControllerWorkspaceOf<LbfWorkspace> {
   explicit LbfWorkspace(const Scenario& s) : memory(s.N()) {}
   std::vector<Memory> memory;             ///< (N) deadlock bookkeeping
-  std::vector<double> progress_rate;      ///< (N) [m/s] each agent's approach to its goal in its window so far
+  std::vector<std::uint8_t> nearest_progressing;  ///< (N) update_deadlocks' first pass: i's nearest gives way
   void remap_agents(std::span<const std::size_t> old_slot) override { remap_memory(memory, old_slot); }
   void forget_agent(std::size_t i) override { memory[i] = Memory{}; }
   std::string save_agent(std::size_t i) const override { return save_memory(memory, i); }
   void load_agent(std::size_t i, std::string_view bytes) override { load_memory(memory, i, bytes); }
-  std::vector<NeighborTask> tasks;
-  std::vector<std::uint8_t> order_state;
-  std::vector<std::uint32_t> order_stack;
-  std::vector<std::size_t> level_start;   ///< first task of each level, then tasks.size()
+  TaskOrder order;                        ///< the step's tasks by level
   std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
-  TaskLevelScratch level_scratch;
   ThreadStats thread_stats;               ///< counters of each thread during compute()
   std::size_t memory_bytes() const override {
-    return capacity_bytes(memory) + capacity_bytes(progress_rate) + capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +
-           capacity_bytes(level_start) + capacity_bytes(barrier_nearest) + level_scratch.memory_bytes();
+    return capacity_bytes(memory) + capacity_bytes(nearest_progressing) + order.memory_bytes() + capacity_bytes(barrier_nearest);
   }
 };
 
@@ -125,7 +120,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
     // the caller's nominal is the caller's policy: no deadlock detours of lbf's own
-    if (!in.intermediate && !o_.external_nominal) update_deadlocks<D>(in, w.memory, w.progress_rate, stats);
+    if (!in.intermediate && !o_.external_nominal) update_deadlocks<D>(in, w.memory, w.nearest_progressing, stats);
 
     // with obstacles, an agent whose barrier neighbour is an obstacle point is solved alone
     const std::vector<std::size_t>* nearest = &in.neighborhood.nearest;
@@ -134,34 +129,35 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
       parallel_for(n, [&](std::size_t i) { w.barrier_nearest[i] = barrier_neighbor(s, in.state, in.neighborhood, i).j; });
       nearest = &w.barrier_nearest;
     }
-    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack, in.state.id);
+    neighbor_order(n, *nearest, in.state.arrived, w.order, in.state.id);
     // level by level (task_levels.hpp): a level's tasks only read velocities of lower levels,
     // so each level is split over the threads with the same bits as in order
-    order_by_level(n, w.tasks, w.level_start, w.level_scratch);
+    order_by_level(n, w.order);
     parallel_for(n * D, [&](std::size_t k) { v[k] = 0.0; });  // arrived agents; others overwritten
     w.thread_stats.reset();
     const std::vector<Memory>& memory = w.memory;
-    for (std::size_t l = 0; l + 1 < w.level_start.size(); ++l) {
-      parallel_for(w.level_start[l + 1] - w.level_start[l], [&](std::size_t q) {
-        const NeighborTask& t = w.tasks[w.level_start[l] + q];
+    for (std::size_t l = 0; l < w.order.levels(); ++l) {
+      parallel_for(w.order.level_size(l), [&](std::size_t q) {
+        const NeighborTask& t = w.order.task(l, q);
+        const std::size_t i = t.i(), j = t.j();
         // a ghost (a run split across processes) is solved, for the agents solved after it,
         // and counted by its own process
         ControlStats ghost_stats;
-        ControlStats& st = in.is_ghost(t.i) ? ghost_stats : w.thread_stats.mine();
-        ControlStats& st_j = t.j < n && in.is_ghost(t.j) ? ghost_stats : w.thread_stats.mine();
+        ControlStats& st = in.is_ghost(i) ? ghost_stats : w.thread_stats.mine();
+        ControlStats& st_j = j < n && in.is_ghost(j) ? ghost_stats : w.thread_stats.mine();
         if (t.kind == NeighborTask::kPair && o_.simultaneous) {
-          solve_pair<D>(in, memory, t.i, t.j, v, st, st_j);
+          solve_pair<D>(in, memory, i, j, v, st, st_j);
           return;
         }
         // v_j: 0 for static/arrived, the value just computed (simultaneous), or last step's
         Vec<D> v_j = Vec<D>::Zero();
-        if (t.j < n && !in.state.arrived[t.j])
-          v_j = o_.simultaneous && t.kind == NeighborTask::kFollower ? Vec<D>(row<D>(v.data(), t.j))
-                                                                     : Vec<D>(row<D>(in.state.v.data(), t.j));
-        solve_single<D>(in, memory, t.i, t.j, v_j, v, st);
+        if (j < n && !in.state.arrived[j])
+          v_j = o_.simultaneous && t.kind == NeighborTask::kFollower ? Vec<D>(row<D>(v.data(), j))
+                                                                     : Vec<D>(row<D>(in.state.v.data(), j));
+        solve_single<D>(in, memory, i, j, v_j, v, st);
         if (t.kind == NeighborTask::kPair) {  // previous-step model: the pair's second agent too
-          const Vec<D> v_i = in.state.arrived[t.i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(in.state.v.data(), t.i));
-          solve_single<D>(in, memory, t.j, t.i, v_i, v, st_j);
+          const Vec<D> v_i = in.state.arrived[i] ? Vec<D>(Vec<D>::Zero()) : Vec<D>(row<D>(in.state.v.data(), i));
+          solve_single<D>(in, memory, j, i, v_i, v, st_j);
         }
       });
     }
@@ -200,12 +196,12 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // with a speed limit the nominal is the law saturated at it: speed min(v_max, k1 ||e||^alpha)
     const double limit = s.speed_limit(i, o_.v_max);
     if (const double speed = r.v_nom.norm(); limit > 0.0 && speed > limit) r.v_nom *= limit / speed;
-    if (o_.sidestep > 0.0 && limit > 0.0 && !(m.detour_left > 0.0)) r.v_nom += sidestep<D>(in, i, j, r.b, limit);
+    if (o_.sidestep > 0.0 && limit > 0.0 && !m.detouring) r.v_nom += sidestep<D>(in, i, j, r.b, limit);
     // a detour's push along its side (detour_side, once the crowd rows are known), round a
     // neighbour within the clearance radius only: farther, the detour is the nominal at level 2
     // (a stall of B between two distant neighbours, which a push round one of them 18 m away
     // turned into a run 15 s from the goal: random-20-51 at 5 m/s, stop 17)
-    if (m.detour_left > 0.0 && r.b.e2 > 0.0 && r.b.x0 > 0.0 && (limit == 0.0 || r.b.d <= reach_of(s, i, j))) {
+    if (m.detouring && r.b.e2 > 0.0 && r.b.x0 > 0.0 && (limit == 0.0 || r.b.d <= reach_of(s, i, j))) {
       // with a limit: kDetourPush v_max, which the speed rows bring back within the limit (the
       // projection keeps most of the push: the detour turns the nominal by about
       // atan(kDetourPush)); without: the speed the attractive part alone would command
@@ -445,7 +441,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const bool j_moving = j < n && !in.state.arrived[j];
     SmallVec w0 = r.v_nom, w(D);
     // the caller's nominal keeps the clearance rows only (levels 2 and 3): B is the caller's
-    int level = memory[i].detour_left > 0.0 || o_.external_nominal ? 2 : 0;
+    int level = memory[i].detouring || o_.external_nominal ? 2 : 0;
     const double limit[1] = {in.scenario.speed_limit(i, o_.v_max)};
     const double reach = reach_of(in.scenario, i, j);  // beyond it B's levels may not delay i
     for (;; ++level) {
@@ -482,7 +478,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         break;
       }
     }
-    count_level(level, memory[i].detour_left > 0.0, stats);
+    count_level(level, memory[i].detouring, stats);
     row<D>(v.data(), i) = w.template head<D>();
   }
 
@@ -499,7 +495,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     if (rj.push > 0.0) rj.v_nom += rj.push * detour_side<D>(in, j, rj.b, i, memory[j].sense);
     SmallVec w0(2 * D), w(2 * D);
     w0 << ri.v_nom, rj.v_nom;
-    const bool detour = memory[i].detour_left > 0.0 || memory[j].detour_left > 0.0;
+    const bool detour = memory[i].detouring || memory[j].detouring;
     int level = detour || o_.external_nominal ? 2 : 0;
     const double limit[2] = {in.scenario.speed_limit(i, o_.v_max), in.scenario.speed_limit(j, o_.v_max)};
     const double reach[2] = {reach_of(in.scenario, i, j), reach_of(in.scenario, j, i)};
@@ -641,20 +637,34 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
   // have come closer to its goal by deadlock_progress (with a speed limit, at most
   // kProgressShare v_max window); if not, and it is not yielding (above), it detours for a
   // window, under a limit until it is closer than where the detour began (Bug's rule, below).
-  // Reads every agent's progress first (progress_rate), then decides: the same for any order.
+  // Reads every agent's progress first (nearest_progressing), then decides: the same for any order.
   template <int D>
-  void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, std::vector<double>& rate,
+  void update_deadlocks(const ControlInput& in, std::vector<Memory>& memory, std::vector<std::uint8_t>& nearest_progressing,
                         ControlStats& stats) const {
     const Scenario& s = in.scenario;
     const std::size_t n = s.N();
     const double t = in.state.t;
     auto error = [&](std::size_t i) { return (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm(); };
-    rate.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {  // [m/s] towards the goal since the window began
-      const Memory& m = memory[i];
-      const bool counting = !in.state.arrived[i] && m.check_leg == in.state.leg[i] && t > m.check_time;
-      rate[i] = counting ? (m.check_error - error(i)) / (t - m.check_time) : 0.0;
-    }
+    // [m] the progress a window asks of agent i
+    auto need_of = [&](std::size_t i) {
+      const double limit = s.speed_limit(i, o_.v_max);
+      return limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window) : o_.deadlock_progress;
+    };
+    // first pass, reading only: does i's nearest j approach its own goal fast enough to make a
+    // window of i's count as giving way? j's rate [m/s] since its window began, from its memory
+    // before any is updated (one byte per agent, not j's rate: 8)
+    nearest_progressing.resize(n);
+    parallel_for(n, [&](std::size_t i) {
+      const std::size_t j = in.neighborhood.nearest[i];
+      bool gives_way = false;
+      if (j < n && !in.state.arrived[j]) {
+        const Memory& mj = memory[j];
+        const bool counting = mj.check_leg == in.state.leg[j] && t > mj.check_time;
+        const double rate = counting ? (mj.check_error - error(j)) / (t - mj.check_time) : 0.0;
+        gives_way = rate * o_.deadlock_window >= need_of(i);
+      }
+      nearest_progressing[i] = gives_way;
+    });
     for (std::size_t i = 0; i < n; ++i) {
       Memory& m = memory[i];
       const double err = error(i);
@@ -674,29 +684,28 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         m.check_leg = in.state.leg[i];
         continue;
       }
-      m.detour_left = std::max(0.0, m.detour_until - t);
+      m.detouring = m.detour_until - t > 0.0;
       if (t - m.check_time < o_.deadlock_window) continue;
       const double limit = s.speed_limit(i, o_.v_max);
-      const double need = limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window)
-                                      : o_.deadlock_progress;
+      const double need = need_of(i);
       const bool progressed = m.check_error - err >= need;
       const std::size_t j = in.neighborhood.nearest[i];
-      const bool yielding = !progressed && j < n && !in.state.arrived[j] && rate[j] * o_.deadlock_window >= need;
+      const bool yielding = !progressed && nearest_progressing[i];
       if (!yielding) m.yield_windows = 0;
-      if (limit > 0.0 && m.detoured && m.detour_left == 0.0 && !(err < m.detour_error - need) &&
+      if (limit > 0.0 && m.detoured && !m.detouring && !(err < m.detour_error - need) &&
           m.detour_windows < detour_windows_most(s, limit)) {
         // Bug's rule: the detour goes on until the agent is closer to its goal than where it
         // began (a window's push round a pocket of arrived agents left it where the barrier
         // row led it back in: dense-400-5 at 5 m/s, stop 17); not counted again
         ++m.detour_windows;
         m.detour_until = t + o_.deadlock_window;
-        m.detour_left = o_.deadlock_window;
-      } else if (progressed && m.detoured && m.detour_left == 0.0) {
+        m.detouring = true;  // deadlock_window > 0
+      } else if (progressed && m.detoured && !m.detouring) {
         ++counts.deadlocks_resolved;
         m.detoured = false;
-      } else if (yielding && m.detour_left == 0.0 && m.yield_windows < kYieldWindows) {
+      } else if (yielding && !m.detouring && m.yield_windows < kYieldWindows) {
         ++m.yield_windows;
-      } else if (!progressed && m.detour_left == 0.0) {
+      } else if (!progressed && !m.detouring) {
         // the last detour ran out without freeing it: the next goes round the other way; so
         // does one detected again beside an arrived agent no closer to its goal than at the
         // last detection (a detour that ended 1.1 m closer, in a dead end of a pocket of
@@ -709,7 +718,7 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         ++counts.deadlocks_detected;
         m.detoured = true;
         m.detour_until = t + o_.deadlock_window;
-        m.detour_left = o_.deadlock_window;
+        m.detouring = true;  // deadlock_window > 0
         m.detour_error = err;
         m.detour_windows = 1;
         m.yield_windows = 0;

@@ -31,14 +31,9 @@ namespace {
 struct LbfPaperWorkspace final : ControllerWorkspaceOf<LbfPaperWorkspace> {
   explicit LbfPaperWorkspace(const Scenario&) {}
   ThreadStats thread_stats;  ///< counters of each thread during compute()
-  std::vector<NeighborTask> tasks;
-  std::vector<std::uint8_t> order_state;
-  std::vector<std::uint32_t> order_stack;
+  TaskOrder order;                           ///< the step's tasks (no levels: solved in order)
   std::vector<std::size_t> barrier_nearest;  ///< (N) with obstacles: each agent's B neighbour
-  std::size_t memory_bytes() const override {
-    return capacity_bytes(tasks) + capacity_bytes(order_state) + capacity_bytes(order_stack) +
-           capacity_bytes(barrier_nearest);
-  }
+  std::size_t memory_bytes() const override { return order.memory_bytes() + capacity_bytes(barrier_nearest); }
 };
 
 class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
@@ -100,16 +95,17 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
       for (std::size_t i = 0; i < n; ++i) w.barrier_nearest[i] = barrier_neighbor(in.scenario, in.state, in.neighborhood, i).j;
       nearest = &w.barrier_nearest;
     }
-    neighbor_order(n, *nearest, in.state.arrived, w.tasks, w.order_state, w.order_stack, in.state.id);
+    neighbor_order(n, *nearest, in.state.arrived, w.order, in.state.id);
     for (std::size_t k = 0; k < n * D; ++k) v[k] = 0.0;  // arrived agents
-    for (const NeighborTask& t : w.tasks) {
-      const BarrierTerms<D> bi = terms<D>(in, t.i, t.j);
+    for (const NeighborTask& t : w.order.tasks) {
+      const std::size_t i = t.i(), j = t.j();
+      const BarrierTerms<D> bi = terms<D>(in, i, j);
       if (t.kind != NeighborTask::kPair) {
-        const Vec<D> v_j = t.kind == NeighborTask::kFollower ? Vec<D>(row<D>(v.data(), t.j)) : Vec<D>::Zero();
-        row<D>(v.data(), t.i) = velocity<D>(p, bi, v_j, stats);
+        const Vec<D> v_j = t.kind == NeighborTask::kFollower ? Vec<D>(row<D>(v.data(), j)) : Vec<D>::Zero();
+        row<D>(v.data(), i) = velocity<D>(p, bi, v_j, stats);
         continue;
       }
-      const BarrierTerms<D> bj = terms<D>(in, t.j, t.i);
+      const BarrierTerms<D> bj = terms<D>(in, j, i);
       ControlStats scratch;  // the iterations' own singular events are not the result's
       Vec<D> vi = velocity<D>(p, bi, Vec<D>::Zero(), scratch), vj = velocity<D>(p, bj, vi, scratch);
       bool converged = false;
@@ -125,8 +121,8 @@ class LbfPaper final : public ControllerImpl<LbfPaper, LbfPaperWorkspace> {
       velocity<D>(p, bi, vj, stats);
       velocity<D>(p, bj, vi, stats);
       if (!converged) stats.singular_events += 2;
-      row<D>(v.data(), t.i) = vi;
-      row<D>(v.data(), t.j) = vj;
+      row<D>(v.data(), i) = vi;
+      row<D>(v.data(), j) = vj;
     }
   }
 

@@ -5,10 +5,11 @@
 namespace ftnav {
 
 void neighbor_order(std::size_t n, const std::vector<std::size_t>& nearest,
-                    const std::vector<std::uint8_t>& arrived, std::vector<NeighborTask>& tasks,
-                    std::vector<std::uint8_t>& state, std::vector<std::uint32_t>& stack,
-                    std::span<const std::uint64_t> id) {
+                    const std::vector<std::uint8_t>& arrived, TaskOrder& order, std::span<const std::uint64_t> id) {
   enum : std::uint8_t { kTodo = 0, kOnStack = 1, kDone = 2 };
+  std::vector<NeighborTask>& tasks = order.tasks;
+  std::vector<std::uint8_t>& state = order.state;
+  std::vector<std::uint32_t>& stack = order.index;
   tasks.clear();
   if (tasks.capacity() < n) tasks.reserve(n);  // at most one task per agent: no growth past n
   if (stack.capacity() < n) stack.reserve(n);  // a chain is at most n long: no allocation later

@@ -8,27 +8,13 @@
 #pragma once
 
 #include <cstddef>
-#include <cstdint>
-#include <vector>
 
-#include "ftnav/state.hpp"
 #include "solvers/neighbor_order.hpp"
 
 namespace ftnav {
 
-/// Reused storage of order_by_level (no allocation once it has seen the largest N).
-struct TaskLevelScratch {
-  std::vector<std::uint32_t> agent_level;  ///< (N) level of the task that solves agent i
-  std::vector<std::uint32_t> task_level;   ///< (tasks) level of each task
-  std::vector<NeighborTask> sorted;        ///< (tasks) the tasks by level
-  std::size_t memory_bytes() const {
-    return capacity_bytes(agent_level) + capacity_bytes(task_level) + capacity_bytes(sorted);
-  }
-};
-
-/// Sorts `tasks` (in neighbor_order's order) by level, stably; level_start[l] is the first
-/// task of level l and level_start.back() == tasks.size().
-void order_by_level(std::size_t n, std::vector<NeighborTask>& tasks, std::vector<std::size_t>& level_start,
-                    TaskLevelScratch& scratch);
+/// Groups order.tasks (neighbor_order's, of n agents) by level, stably, without moving them:
+/// afterwards order.task(l, q) is the q-th task of level l, for q < order.level_size(l).
+void order_by_level(std::size_t n, TaskOrder& order);
 
 }  // namespace ftnav
