@@ -652,12 +652,16 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     };
     // first pass, reading only: does i's nearest j approach its own goal fast enough to make a
     // window of i's count as giving way? j's rate [m/s] since its window began, from its memory
-    // before any is updated (one byte per agent, not j's rate: 8)
+    // before any is updated (one byte per agent, not j's rate: 8); asked only of an agent whose
+    // window ends now (the second pass's test, on memory it has not yet changed)
     nearest_progressing.resize(n);
     parallel_for(n, [&](std::size_t i) {
+      const Memory& mi = memory[i];
+      const bool window_ends = !in.state.arrived[i] && !std::isnan(mi.check_time) && mi.check_leg == in.state.leg[i] &&
+                               !(t - mi.check_time < o_.deadlock_window);
       const std::size_t j = in.neighborhood.nearest[i];
       bool gives_way = false;
-      if (j < n && !in.state.arrived[j]) {
+      if (window_ends && j < n && !in.state.arrived[j]) {
         const Memory& mj = memory[j];
         const bool counting = mj.check_leg == in.state.leg[j] && t > mj.check_time;
         const double rate = counting ? (mj.check_error - error(j)) / (t - mj.check_time) : 0.0;
