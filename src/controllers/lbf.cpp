@@ -645,10 +645,15 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     const std::size_t n = s.N();
     const double t = in.state.t;
     auto error = [&](std::size_t i) { return (row<D>(in.state.x.data(), i) - row<D>(in.state.target.data(), i)).norm(); };
-    // [m] the progress a window asks of agent i
-    auto need_of = [&](std::size_t i) {
-      const double limit = s.speed_limit(i, o_.v_max);
+    // [m] the progress a window asks of an agent of speed limit `limit` (0: none)
+    auto need_for = [&](double limit) {
       return limit > 0.0 ? std::min(o_.deadlock_progress, kProgressShare * limit * o_.deadlock_window) : o_.deadlock_progress;
+    };
+    // i's window (moving, on the leg it was begun on) ends now: read before the second pass
+    // changes i's memory, and by it once nothing else has
+    auto window_ends = [&](std::size_t i, const Memory& m) {
+      return !in.state.arrived[i] && !std::isnan(m.check_time) && m.check_leg == in.state.leg[i] &&
+             !(t - m.check_time < o_.deadlock_window);
     };
     // first pass, reading only: does i's nearest j approach its own goal fast enough to make a
     // window of i's count as giving way? j's rate [m/s] since its window began, from its memory
@@ -656,16 +661,13 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
     // window ends now (the second pass's test, on memory it has not yet changed)
     nearest_progressing.resize(n);
     parallel_for(n, [&](std::size_t i) {
-      const Memory& mi = memory[i];
-      const bool window_ends = !in.state.arrived[i] && !std::isnan(mi.check_time) && mi.check_leg == in.state.leg[i] &&
-                               !(t - mi.check_time < o_.deadlock_window);
       const std::size_t j = in.neighborhood.nearest[i];
       bool gives_way = false;
-      if (window_ends && j < n && !in.state.arrived[j]) {
+      if (window_ends(i, memory[i]) && j < n && !in.state.arrived[j]) {
         const Memory& mj = memory[j];
         const bool counting = mj.check_leg == in.state.leg[j] && t > mj.check_time;
         const double rate = counting ? (mj.check_error - error(j)) / (t - mj.check_time) : 0.0;
-        gives_way = rate * o_.deadlock_window >= need_of(i);
+        gives_way = rate * o_.deadlock_window >= need_for(s.speed_limit(i, o_.v_max));
       }
       nearest_progressing[i] = gives_way;
     });
@@ -689,9 +691,9 @@ class Lbf final : public ControllerImpl<Lbf, LbfWorkspace> {
         continue;
       }
       m.detouring = m.detour_until - t > 0.0;
-      if (t - m.check_time < o_.deadlock_window) continue;
+      if (!window_ends(i, m)) continue;
       const double limit = s.speed_limit(i, o_.v_max);
-      const double need = need_of(i);
+      const double need = need_for(limit);
       const bool progressed = m.check_error - err >= need;
       const std::size_t j = in.neighborhood.nearest[i];
       const bool yielding = !progressed && nearest_progressing[i];

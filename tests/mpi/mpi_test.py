@@ -174,21 +174,22 @@ def check_split(exe, tmp, scenario, controller, ranks, sets, extra=()):
     return None
 
 
-def test_run_split(exe, tmp):
-    """one swarm split across ranks: trajectory.csv, distances.csv, scenario.json and summary.json
-    as one process writes them, for every controller that splits, 2D and 3D"""
-    for scenario, controller, ranks, sets in SPLIT_CASES:
+def check_splits(exe, tmp, cases):
+    for scenario, controller, ranks, sets in cases:
         if problem := check_split(exe, tmp, scenario, controller, ranks, sets):
             return problem
     return None
+
+
+def test_run_split(exe, tmp):
+    """one swarm split across ranks: trajectory.csv, distances.csv, scenario.json and summary.json
+    as one process writes them, for every controller that splits, 2D and 3D"""
+    return check_splits(exe, tmp, SPLIT_CASES)
 
 
 def test_run_split_dense(exe, tmp):
     """the same for dense-200's seeds 1-10 (R = 98 m), lbf, orca and cbf-qp"""
-    for scenario, controller, ranks, sets in DENSE_SPLIT_CASES:
-        if problem := check_split(exe, tmp, scenario, controller, ranks, sets):
-            return problem
-    return None
+    return check_splits(exe, tmp, DENSE_SPLIT_CASES)
 
 
 def test_run_split_threads(exe, tmp):
