@@ -102,7 +102,7 @@ void OptionReader::check_all(const std::string& controller) const {
     if (!spec) {
       // --set puts any word that is not a scenario field here: "kk1" may mean the field k1
       const bool from_set = std::any_of(scenario_.overridden.begin(), scenario_.overridden.end(),
-                                        [&](const auto& o) { return o.first == path_ + "." + key; });
+                                        [&](const auto& o) { return o.first == path_ + "." + key || o.first == "options." + key; });
       const std::string hint = nearest_name(key, keys);
       const std::string field = from_set ? nearest_name(key, scenario_fields()) : std::string();
       fail(key, "not an option of controller " + controller +
@@ -156,9 +156,10 @@ bool OptionReader::boolean(const std::string& key, bool fallback) const {
 
 void OptionReader::fail(const std::string& key, const std::string& problem) const {
   // an option given by --set is named as --set gave it
+  // (a flat --set on blocks is in every block: apply_setting)
   const std::string path = path_ + "." + key;
   for (const auto& [field, origin] : scenario_.overridden)
-    if (field == path) throw InputError(origin.first, origin.second, problem);
+    if (field == path || field == "options." + key) throw InputError(origin.first, origin.second, problem);
   throw InputError(source_, path, problem);
 }
 
@@ -170,17 +171,21 @@ void register_controller(ControllerInfo info) {
   table().push_back(std::move(info));
 }
 
+bool options_are_blocks(const nlohmann::json& o) {
+  if (!o.is_object() || o.empty()) return false;
+  for (const auto& item : o.items()) {
+    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
+    const bool controller = std::any_of(table().begin(), table().end(), [&](const ControllerInfo& c) { return c.name == key; });
+    if (!controller || !item.value().is_object()) return false;
+  }
+  return true;
+}
+
 const nlohmann::json& options_for(const Scenario& scenario, const std::string& name, std::string& path) {
   static const nlohmann::json none = nlohmann::json::object();
   const nlohmann::json& o = scenario.options;
   path = "options";
-  if (!o.is_object() || o.empty()) return o;
-  for (const auto& item : o.items()) {
-    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
-    const nlohmann::json& value = item.value();
-    const bool controller = std::any_of(table().begin(), table().end(), [&](const ControllerInfo& c) { return c.name == key; });
-    if (!controller || !value.is_object()) return o;  // flat: the options of the scenario's controller
-  }
+  if (!options_are_blocks(o)) return o;  // flat: the options of the scenario's controller
   if (!o.contains(name)) return none;
   path = "options." + name;
   return o[name];

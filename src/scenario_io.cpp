@@ -6,6 +6,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "ftnav/controller_registry.hpp"
 #include "ftnav/error.hpp"
 #include "ftnav/generators.hpp"
 #include "ftnav/memory.hpp"
@@ -379,6 +380,12 @@ std::string apply_setting(json& doc, const std::string& setting) {
     if (parts.size() > 1 && parts[0] == array_field)
       throw InputError("--set", key, "\"" + parts[0] + "\" is an array: --set cannot address its elements "
                                      "(give them in a scenario file)");
+  // a flat option on options of blocks ({"orca": {...}}): every controller's block takes it,
+  // so that the one that runs reads it, as it would flat options (and the document stays blocks)
+  if (!top_field && parts.size() == 1 && doc.contains("options") && options_are_blocks(doc["options"])) {
+    for (const ControllerInfo& c : controllers()) doc["options"][c.name][key] = value;
+    return "options." + key;
+  }
   json* node = &doc;
   if (!top_field) node = &doc["options"];
   for (std::size_t k = 0; k + 1 < parts.size(); ++k) {

@@ -96,6 +96,11 @@ TEST(CliBadInput, BenchTakesSetAsRunDoes) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(r.err, "error: --set: options.kapa: not an option of controller lbf (did you mean \"kappa\"?)\n");
   EXPECT_FALSE(fs::exists(dir.work() / "c.csv"));
+  // a flat controller option on rvo2-circle, whose options are blocks ({"orca": {...}}): lbf's
+  r = dir.ftnav("bench --quiet --sizes 100 --steps 2 --warmup 0 --repeats 1 --threads 1 --controllers lbf "
+                "--scenarios rvo2-circle --set sidestep=0 --out d.csv");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(read_text(dir.work() / "d.csv").find(",\"sidestep=0\"\n"), std::string::npos);
 }
 
 TEST(CliBadInput, MalformedJsonNamesFileLineAndColumn) {

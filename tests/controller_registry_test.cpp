@@ -8,7 +8,11 @@
 //  (b) every built-in controller's OptionSpecs agree with its factory: defaults listed, keys
 //      unique, choices given, and every key accepted by make_controller with a value its spec
 //      calls valid (lo for a number, the first choice, true); values outside a spec refused;
-//  (c) a controller's workspace lives in the State, and a copied State carries its own copy
+//  (c) options per controller (options_for): a controller reads its own block, or all its
+//      defaults without one; an option --set gives flat on a document of blocks goes into
+//      every controller's block (so the running one reads it, over its block's, as it would
+//      flat options) and is named as --set gave it; a mix in the document fails;
+//  (d) a controller's workspace lives in the State, and a copied State carries its own copy
 //      (WorkspacePtr clones): a test controller whose workspace counts its compute() calls.
 #include <gtest/gtest.h>
 
@@ -17,6 +21,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -370,6 +375,65 @@ TEST(ControllerWorkspace, ACopiedStateCarriesItsOwnCopy) {
   const ControllerWorkspace* before = c.controller.get();
   State d = std::move(c);
   EXPECT_EQ(d.controller.get(), before);
+}
+
+// (c) options per controller: {"test-straight": {...}, "orca": {...}}
+Scenario lanes_set(const std::string& options, const std::vector<std::string>& settings) {
+  Overrides o;
+  o.settings = settings;
+  json doc = json::parse(R"({"name": "lanes", "R": 30, "fence": false, "dt": 0.01, "t_end": 30,
+      "controller": "test-straight", "agents": [{"start": [-10, -5], "goal": [10, -5]},
+      {"start": [-10, 0], "goal": [5, 0]}, {"start": [0, 5], "goal": [0, 12]}]})");
+  doc["options"] = json::parse(options);
+  return resolve_document(doc, "t.json", o);
+}
+
+TEST(OptionsPerController, EachControllerReadsItsOwnBlockOrItsDefaults) {
+  register_test_controllers();
+  const Scenario s = lanes_set(R"({"test-straight": {"speed": 2}, "orca": {"time_horizon": 3}})", {});
+  std::string path;
+  EXPECT_EQ(options_for(s, "test-straight", path), json::parse(R"({"speed": 2})"));
+  EXPECT_EQ(path, "options.test-straight");
+  EXPECT_EQ(options_for(s, "orca", path), json::parse(R"({"time_horizon": 3})"));
+  EXPECT_EQ(options_for(s, "lbf", path), json::object());  // no block: every default
+  EXPECT_EQ(path, "options");
+  // flat: the same object for every controller
+  const Scenario flat = lanes_set(R"({"speed": 2})", {});
+  EXPECT_EQ(options_for(flat, "orca", path), json::parse(R"({"speed": 2})"));
+  EXPECT_EQ(path, "options");
+  EXPECT_EQ(error_of([] { Model(lanes_set(R"({"test-straight": {"speed": 1000}})", {}), "test-straight"); }),
+            "t.json: options.test-straight.speed: must be in [0.1, 100]");
+}
+
+TEST(OptionsPerController, AFlatSetOnBlocksIsTheRunningControllers) {
+  register_test_controllers();
+  const std::string blocks = R"({"test-straight": {"speed": 2}, "orca": {"time_horizon": 3}})";
+  const Scenario s = lanes_set(blocks, {"speed=4"});
+  std::string path;
+  EXPECT_EQ(options_for(s, "test-straight", path), json::parse(R"({"speed": 4})"));  // over the block's 2
+  EXPECT_EQ(options_for(s, "lbf", path), json::parse(R"({"speed": 4})"));
+  EXPECT_EQ(options_for(s, "orca", path), json::parse(R"({"time_horizon": 3, "speed": 4})"));
+  EXPECT_EQ(path, "options.orca");
+  EXPECT_TRUE(options_are_blocks(s.options));  // the document stays blocks: scenario.json reads back
+  const Scenario back = scenario_from_json(json::parse(to_json(s).dump()), "scenario.json");
+  EXPECT_EQ(options_for(back, "test-straight", path), json::parse(R"({"speed": 4})"));
+  // it runs: agent 0's 20 m at 4 m/s in 5 s
+  Simulation sim{Model(s, "test-straight")};
+  sim.run();
+  EXPECT_NEAR(sim.summary().max_speed, 4.0, 1e-12);
+  EXPECT_NEAR(sim.state().arrival_time[0], 5.0, 0.011);
+  // a problem with it names --set, under any controller
+  EXPECT_EQ(error_of([&] { Model(lanes_set(blocks, {"speed=1000"}), "test-straight"); }),
+            "--set: options.speed: must be in [0.1, 100]");
+  EXPECT_EQ(error_of([&] { Model(lanes_set(blocks, {"speed=4"}), "orca"); }).rfind(
+                "--set: options.speed: not an option of controller orca (", 0),
+            0u);
+  // the block form --set test-straight.speed=4 says the same as the flat one for the runner
+  EXPECT_EQ(options_for(lanes_set(blocks, {"test-straight.speed=4"}), "test-straight", path),
+            json::parse(R"({"speed": 4})"));
+  // a mix written in the document is refused as before (flat, with a block as an unknown key)
+  EXPECT_EQ(error_of([] { Model(lanes_set(R"({"test-straight": {"speed": 2}, "speed": 3})", {}), "test-straight"); }),
+            "t.json: options.test-straight: not an option of controller test-straight (options: \"speed\")");
 }
 
 // A controller without a workspace: the state holds none, and copies hold none.

@@ -53,7 +53,9 @@ Scenario scenario_for(const std::string& name, int dimension, double steps) {
 Outcome run(const Scenario& scenario, const std::string& controller, int threads) {
   Simulation sim(scenario, controller);
   sim.set_threads(threads >= 0 ? threads : 1);
-  if (threads > 0) EXPECT_EQ(sim.threads(), threads);
+  if (threads > 0) {
+    EXPECT_EQ(sim.threads(), threads);
+  }
   EXPECT_EQ(sim.adaptive_threads(), threads == 0);
   for (;;) {
     if (threads < 0) sim.set_threads(1 + static_cast<int>(sim.state().steps % 4));

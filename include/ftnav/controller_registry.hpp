@@ -86,6 +86,8 @@ class OptionReader {
 /// defaults), so that one scenario can give each controller its own. `path` is set to where
 /// they are ("options" or "options.NAME").
 const nlohmann::json& options_for(const Scenario& scenario, const std::string& name, std::string& path);
+/// Whether `options` are blocks: not empty, every key a controller's name, every value an object.
+bool options_are_blocks(const nlohmann::json& options);
 /// The same without the path (for an option's bound that reads another option).
 inline const nlohmann::json& options_for(const Scenario& scenario, const std::string& name) {
   std::string path;
