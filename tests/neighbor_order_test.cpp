@@ -287,7 +287,9 @@ TEST(TaskLevels, LevelsFollowTheirDefinitionStably) {
         EXPECT_EQ(level[k], l) << "task " << k;
         if (q > 0) { EXPECT_GT(k, last) << "order within level " << l; }
         last = k;
-        EXPECT_EQ(&order.task(l, q), &order.tasks[k]);
+        // task(l, q) is the task neighbor_order made, unmoved (the copy from before the levels)
+        const NeighborTask& t = order.task(l, q);
+        EXPECT_TRUE(t.kind == tasks[k].kind && t.i() == tasks[k].i() && t.j() == tasks[k].j()) << "task " << k;
         EXPECT_EQ(fresh.index[fresh.level_start[l] + q], k);
       }
       total += order.level_size(l);
