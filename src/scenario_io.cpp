@@ -380,11 +380,26 @@ std::string apply_setting(json& doc, const std::string& setting) {
     if (parts.size() > 1 && parts[0] == array_field)
       throw InputError("--set", key, "\"" + parts[0] + "\" is an array: --set cannot address its elements "
                                      "(give them in a scenario file)");
-  // a flat option on options of blocks ({"orca": {...}}): every controller's block takes it,
-  // so that the one that runs reads it, as it would flat options (and the document stays blocks)
-  if (!top_field && parts.size() == 1 && doc.contains("options") && options_are_blocks(doc["options"])) {
-    for (const ControllerInfo& c : controllers()) doc["options"][c.name][key] = value;
-    return "options." + key;
+  // options are flat (the running controller's) or blocks, one per controller (options_for). A
+  // flat option set on blocks goes into every controller's block, and a block's option set on
+  // flat options first copies them into every block: the controller that runs reads what it
+  // would have read, whatever the order of the settings, and the document stays of one form
+  if (!top_field && doc.contains("options")) {
+    json& options = doc["options"];
+    const bool block = std::any_of(controllers().begin(), controllers().end(),
+                                   [&](const ControllerInfo& c) { return c.name == parts[0]; }) &&
+                       (parts.size() > 1 || value.is_object());
+    if (!block && options_are_blocks(options)) {
+      for (const ControllerInfo& c : controllers()) options[c.name][key] = value;
+      return "options." + key;
+    }
+    const bool flat = options.is_object() && !options.empty() &&
+                      std::none_of(options.begin(), options.end(), [](const json& o) { return o.is_object(); });
+    if (block && flat) {
+      json blocks = json::object();
+      for (const ControllerInfo& c : controllers()) blocks[c.name] = options;
+      options = std::move(blocks);
+    }
   }
   json* node = &doc;
   if (!top_field) node = &doc["options"];

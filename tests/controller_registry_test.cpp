@@ -11,7 +11,9 @@
 //  (c) options per controller (options_for): a controller reads its own block, or all its
 //      defaults without one; an option --set gives flat on a document of blocks goes into
 //      every controller's block (so the running one reads it, over its block's, as it would
-//      flat options) and is named as --set gave it; a mix in the document fails;
+//      flat options) and is named as --set gave it; a block's option --set gives on flat
+//      options copies them into every block first (any order of settings, the same options);
+//      a mix in the document fails;
 //  (d) a controller's workspace lives in the State, and a copied State carries its own copy
 //      (WorkspacePtr clones): a test controller whose workspace counts its compute() calls.
 #include <gtest/gtest.h>
@@ -431,6 +433,22 @@ TEST(OptionsPerController, AFlatSetOnBlocksIsTheRunningControllers) {
   // the block form --set test-straight.speed=4 says the same as the flat one for the runner
   EXPECT_EQ(options_for(lanes_set(blocks, {"test-straight.speed=4"}), "test-straight", path),
             json::parse(R"({"speed": 4})"));
+  // a block given whole by --set is a block, not a flat option
+  EXPECT_EQ(options_for(lanes_set(blocks, {R"(test-straight={"speed": 3})"}), "test-straight", path),
+            json::parse(R"({"speed": 3})"));
+  // a block's option on flat options copies them into every block first, so the order of the
+  // settings does not matter and the controller that runs reads what it would have read
+  for (const auto& settings : {std::vector<std::string>{"speed=4", "orca.time_horizon=3"},
+                               std::vector<std::string>{"orca.time_horizon=3", "speed=4"}}) {
+    SCOPED_TRACE(settings[0]);
+    const Scenario both = lanes_set("{}", settings);
+    EXPECT_TRUE(options_are_blocks(both.options));
+    EXPECT_EQ(options_for(both, "test-straight", path), json::parse(R"({"speed": 4})"));
+    EXPECT_EQ(options_for(both, "orca", path), json::parse(R"({"time_horizon": 3, "speed": 4})"));
+  }
+  const Scenario flat_doc = lanes_set(R"({"speed": 2})", {"orca.time_horizon=3"});
+  EXPECT_EQ(options_for(flat_doc, "test-straight", path), json::parse(R"({"speed": 2})"));
+  EXPECT_EQ(options_for(flat_doc, "orca", path), json::parse(R"({"time_horizon": 3, "speed": 2})"));
   // a mix written in the document is refused as before (flat, with a block as an unknown key)
   EXPECT_EQ(error_of([] { Model(lanes_set(R"({"test-straight": {"speed": 2}, "speed": 3})", {}), "test-straight"); }),
             "t.json: options.test-straight: not an option of controller test-straight (options: \"speed\")");
