@@ -101,8 +101,7 @@ void OptionReader::check_all(const std::string& controller) const {
     const OptionSpec* spec = find_spec(specs_, key);
     if (!spec) {
       // --set puts any word that is not a scenario field here: "kk1" may mean the field k1
-      const bool from_set = std::any_of(scenario_.overridden.begin(), scenario_.overridden.end(),
-                                        [&](const auto& o) { return o.first == path_ + "." + key || o.first == "options." + key; });
+      const bool from_set = override_of(key) != nullptr;
       const std::string hint = nearest_name(key, keys);
       const std::string field = from_set ? nearest_name(key, scenario_fields()) : std::string();
       fail(key, "not an option of controller " + controller +
@@ -154,13 +153,16 @@ bool OptionReader::boolean(const std::string& key, bool fallback) const {
   return has(key) ? options_[key].get<bool>() : fallback;
 }
 
+const std::pair<std::string, std::string>* OptionReader::override_of(const std::string& key) const {
+  for (const auto& [field, origin] : scenario_.overridden)
+    if (field == path_ + "." + key || field == "options." + key) return &origin;
+  return nullptr;
+}
+
 void OptionReader::fail(const std::string& key, const std::string& problem) const {
   // an option given by --set is named as --set gave it
-  // (a flat --set on blocks is in every block: apply_setting)
-  const std::string path = path_ + "." + key;
-  for (const auto& [field, origin] : scenario_.overridden)
-    if (field == path || field == "options." + key) throw InputError(origin.first, origin.second, problem);
-  throw InputError(source_, path, problem);
+  if (const auto* origin = override_of(key)) throw InputError(origin->first, origin->second, problem);
+  throw InputError(source_, path_ + "." + key, problem);
 }
 
 const std::vector<ControllerInfo>& controllers() { return table(); }
@@ -171,13 +173,14 @@ void register_controller(ControllerInfo info) {
   table().push_back(std::move(info));
 }
 
+bool is_controller(const std::string& name) {
+  return std::any_of(table().begin(), table().end(), [&](const ControllerInfo& c) { return c.name == name; });
+}
+
 bool options_are_blocks(const nlohmann::json& o) {
   if (!o.is_object() || o.empty()) return false;
-  for (const auto& item : o.items()) {
-    const std::string& key = item.key();  // not a structured binding: clang 14 cannot capture one
-    const bool controller = std::any_of(table().begin(), table().end(), [&](const ControllerInfo& c) { return c.name == key; });
-    if (!controller || !item.value().is_object()) return false;
-  }
+  for (const auto& item : o.items())
+    if (!is_controller(item.key()) || !item.value().is_object()) return false;
   return true;
 }
 

@@ -386,9 +386,7 @@ std::string apply_setting(json& doc, const std::string& setting) {
   // would have read, whatever the order of the settings, and the document stays of one form
   if (!top_field && doc.contains("options")) {
     json& options = doc["options"];
-    const bool block = std::any_of(controllers().begin(), controllers().end(),
-                                   [&](const ControllerInfo& c) { return c.name == parts[0]; }) &&
-                       (parts.size() > 1 || value.is_object());
+    const bool block = is_controller(parts[0]) && (parts.size() > 1 || value.is_object());
     if (!block && options_are_blocks(options)) {
       for (const ControllerInfo& c : controllers()) options[c.name][key] = value;
       return "options." + key;

@@ -109,13 +109,14 @@ void register_test_controllers() {
 
 // Three agents in parallel lanes (no two ever closer than 5 m), straight paths of 20, 15 and
 // 7 m; no fence needed (three agents are their own neighbours).
-Scenario lanes(const std::string& options = "{}") {
-  return scenario_from_json(json::parse(R"({"name": "lanes", "R": 30, "fence": false, "dt": 0.01, "t_end": 30,
+json lanes_document(const std::string& options) {
+  return json::parse(R"({"name": "lanes", "R": 30, "fence": false, "dt": 0.01, "t_end": 30,
       "controller": "test-straight", "options": )" + options + R"(,
       "agents": [{"start": [-10, -5], "goal": [10, -5]}, {"start": [-10, 0], "goal": [5, 0]},
-                 {"start": [0, 5], "goal": [0, 12]}]})"),
-                            "t.json");
+                 {"start": [0, 5], "goal": [0, 12]}]})");
 }
+
+Scenario lanes(const std::string& options = "{}") { return scenario_from_json(lanes_document(options), "t.json"); }
 
 std::string error_of(const std::function<void()>& f) {
   try {
@@ -379,15 +380,11 @@ TEST(ControllerWorkspace, ACopiedStateCarriesItsOwnCopy) {
   EXPECT_EQ(d.controller.get(), before);
 }
 
-// (c) options per controller: {"test-straight": {...}, "orca": {...}}
+// (c) options per controller: {"test-straight": {...}, "orca": {...}}; lanes() with --set settings
 Scenario lanes_set(const std::string& options, const std::vector<std::string>& settings) {
   Overrides o;
   o.settings = settings;
-  json doc = json::parse(R"({"name": "lanes", "R": 30, "fence": false, "dt": 0.01, "t_end": 30,
-      "controller": "test-straight", "agents": [{"start": [-10, -5], "goal": [10, -5]},
-      {"start": [-10, 0], "goal": [5, 0]}, {"start": [0, 5], "goal": [0, 12]}]})");
-  doc["options"] = json::parse(options);
-  return resolve_document(doc, "t.json", o);
+  return resolve_document(lanes_document(options), "t.json", o);
 }
 
 TEST(OptionsPerController, EachControllerReadsItsOwnBlockOrItsDefaults) {

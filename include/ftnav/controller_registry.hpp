@@ -73,6 +73,9 @@ class OptionReader {
   void check_all(const std::string& controller) const;
 
  private:
+  /// Where --set (or another override) gave option `key` ("--set", "options.kappa"), or null.
+  /// A flat --set on blocks is in every block (apply_setting): "options.KEY" counts too.
+  const std::pair<std::string, std::string>* override_of(const std::string& key) const;
   const Scenario& scenario_;
   const nlohmann::json& options_;
   const std::vector<OptionSpec>& specs_;
@@ -86,6 +89,8 @@ class OptionReader {
 /// defaults), so that one scenario can give each controller its own. `path` is set to where
 /// they are ("options" or "options.NAME").
 const nlohmann::json& options_for(const Scenario& scenario, const std::string& name, std::string& path);
+/// Whether `name` is a controller's (built-in or registered).
+bool is_controller(const std::string& name);
 /// Whether `options` are blocks: not empty, every key a controller's name, every value an object.
 bool options_are_blocks(const nlohmann::json& options);
 /// The same without the path (for an option's bound that reads another option).

@@ -35,7 +35,8 @@ nlohmann::json parse_json(const std::string& text, const std::string& source);
 
 /// Applies one "KEY=VALUE" setting to a document. KEY is a field of the document, a dotted
 /// path into it ("generator.count") or, if neither, a controller option ("options.KEY"; on
-/// options of blocks, options.C.KEY for every controller C, so the one that runs reads it).
+/// options of blocks, options.C.KEY for every controller C, so the one that runs reads it; a
+/// block's option, "C.KEY", on flat options first copies them into every controller's block).
 /// VALUE is read as JSON (10, 1e-3, true, "x", [1,2]) and otherwise taken as a string.
 /// Returns the field path it set ("generator.count", "options.kappa").
 std::string apply_setting(nlohmann::json& doc, const std::string& setting);
